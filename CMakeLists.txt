@@ -69,13 +69,13 @@ endif()
 raylab_link(raylab_scene raylab_core pugixml::pugixml ${TINYOBJLOADER_LIB})
 raylab_link(raylab_accel raylab_scene embree)
 raylab_link(raylab_render raylab_accel TBB::tbb)
-raylab_link(raylab_rte raylab_accel)
+raylab_link(raylab_rte raylab_render nlohmann_json::nlohmann_json)
 
 file(GLOB RAYLAB_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/tools/*.cpp)
 if(RAYLAB_TOOL_SOURCES)
   add_executable(raylab ${RAYLAB_TOOL_SOURCES})
   target_compile_options(raylab PRIVATE ${RAYLAB_WARNINGS} ${RAYLAB_ARCH_FLAGS})
-  target_link_libraries(raylab PRIVATE raylab_render CLI11::CLI11 nlohmann_json::nlohmann_json)
+  target_link_libraries(raylab PRIVATE raylab_render raylab_rte CLI11::CLI11 nlohmann_json::nlohmann_json)
 endif()
 
 # CUDA back end: compiled whenever nvcc is present (CI proves it compiles;
@@ -97,6 +97,25 @@ endif()
 if(RAYLAB_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+# The RTE's SystemC wrapper (src/rte/systemc; its SystemC TUs are C++17): only when pkg-config finds SystemC.
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(SYSTEMC IMPORTED_TARGET systemc)
+endif()
+if(SYSTEMC_FOUND)
+  add_subdirectory(src/rte/systemc)
+else()
+  message(STATUS "raylab: SystemC not found (pkg-config systemc), the RTE SystemC wrapper is not built")
+endif()
+
+# Speed of the RTE cycle model (simulated rays per host second); not part of the test suite.
+if(EXISTS ${CMAKE_SOURCE_DIR}/bench/bench_rte_sim.cpp)
+  add_executable(bench_rte_sim bench/bench_rte_sim.cpp)
+  target_compile_options(bench_rte_sim PRIVATE ${RAYLAB_WARNINGS} ${RAYLAB_ARCH_FLAGS})
+  target_link_libraries(bench_rte_sim PRIVATE raylab_rte)
+  target_compile_definitions(bench_rte_sim PRIVATE RAYLAB_SHARED_SCENES="${CMAKE_SOURCE_DIR}/../shared/scenes")
 endif()
 
 # Google Benchmark micro-benchmarks (not part of the test suite).

@@ -2,7 +2,7 @@
 # loop; .cu files compiled by nvcc) and the raylab-gpu command (host C++).
 # Included by the top-level CMakeLists.txt after enable_language(CUDA).
 
-add_library(raylab_gpu STATIC device_scene.cu gpu_renderer.cu)
+add_library(raylab_gpu STATIC device_scene.cu gpu_renderer.cu mapping_pt.cu)
 target_include_directories(raylab_gpu PUBLIC ${CMAKE_SOURCE_DIR}/src)
 # Whole-program compilation (no -rdc): every kernel sees the inline RL_HD code it calls.
 # The static CUDA runtime (cudart_static, linked into consumers by CMake): no libcudart.so to ship.
@@ -32,6 +32,6 @@ target_link_libraries(raylab_gpu PUBLIC raylab_render)
 
 add_executable(raylab-gpu main_gpu.cpp)
 target_compile_options(raylab-gpu PRIVATE ${RAYLAB_WARNINGS} ${RAYLAB_ARCH_FLAGS})
-target_link_libraries(raylab-gpu PRIVATE raylab_gpu CLI11::CLI11)
+target_link_libraries(raylab-gpu PRIVATE raylab_gpu CLI11::CLI11 nlohmann_json::nlohmann_json)
 # Next to the `raylab` binary, where scripts/gpu-pt-check and the docs look for it.
 set_target_properties(raylab-gpu PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -6,11 +6,14 @@
 #include <cstdint>
 #include <cstdio>
 #include <exception>
+#include <fstream>
 #include <stdexcept>
 #include <string>
 
 #include "core/image.h"
 #include "gpu/gpu_renderer.h"
+#include "gpu/mapping_pt.h"
+#include "render/mapping/mapping_json.h"
 #include "render/renderer.h"
 #include "scene/scene.h"
 #include "scene/scene_loader.h"
@@ -26,6 +29,12 @@ struct Options {
     std::string mis = "power";
     std::string output = "gpu.exr";
     std::string compare;
+    // Wide-SIMD mapping (docs/mappings.md); empty: the one-thread-per-pixel renderer.
+    std::string mapping;
+    uint32_t kernels = 0;
+    uint64_t pathsPerFrame = 0;
+    uint32_t poolSize = 0;
+    std::string stats;
 };
 
 std::string replaceExtension(const std::string& path, const std::string& ext) {
@@ -69,6 +78,7 @@ int run(const Options& o) {
     // The options first, then the device (a machine without a GPU says so before any loading:
     // GpuUnavailable, exit code 3), then the scene.
     if (o.spp == 0) throw std::invalid_argument("--spp must be at least 1");
+    if (!o.mapping.empty()) rl::validateMapping("pt", o.mapping, o.kernels);
     rl::RenderSettings st;
     st.maxDepth = o.maxDepth;
     st.seed = o.seed;
@@ -94,6 +104,45 @@ int run(const Options& o) {
     // The same parameters as `raylab render` with these options, so that the images can be compared.
     rl::PathTracerParams params = rl::pathTracerParams(scene, st);
 
+    if (!o.mapping.empty()) {
+        rl::MappingConfig mc;
+        mc.name = o.mapping;
+        mc.kernels = o.kernels;
+        mc.pathsPerFrame = o.pathsPerFrame;
+        mc.poolSize = o.poolSize;
+        rl::GpuMappingResult m = rl::renderPtMappingGpu(scene, params, mc, o.spp);
+        rl::saveImage(m.image, o.output);
+        std::string png = replaceExtension(o.output, ".png");
+        if (png != o.output) rl::saveImage(m.image, png);
+        std::printf(
+            "%s: pt mapping %s %dx%d, %u spp in %u frames, %.3f ms/frame, %.1f Mrays/s (%llu rays + %llu shadow rays, "
+            "%llu NaN/Inf dropped; BVH build %.0f ms, upload %.1f ms) on %s -> %s\n",
+            o.scene.c_str(), o.mapping.c_str(), m.image.width, m.image.height, o.spp, m.frames, m.msPerFrame,
+            m.raysPerSecond * 1e-6, (unsigned long long)m.rays, (unsigned long long)m.shadowRays,
+            (unsigned long long)m.droppedSamples, m.bvhBuildMs, m.uploadMs, m.device.c_str(), o.output.c_str());
+        std::printf("%s", rl::formatMappingStats(m.stats).c_str());
+        if (!o.stats.empty()) {
+            nlohmann::json j;
+            j["scene"] = o.scene;
+            j["device"] = m.device;
+            j["spp"] = o.spp;
+            j["ms_per_frame"] = m.msPerFrame;
+            j["rays_per_second"] = m.raysPerSecond;
+            j["closest_hit_rays"] = m.rays;
+            j["shadow_rays"] = m.shadowRays;
+            rl::addMappingStatsJson(m.stats, j);
+            std::ofstream(o.stats) << j.dump(2) << "\n";
+        }
+        if (!o.compare.empty()) {
+            rl::Image cpu = rl::loadImage(o.compare);
+            rl::ImageDiff d = rl::diffImages(m.image, cpu);
+            std::printf("compare: rmse %.6g  relmse %.6g  mean_gpu %.6g  mean_cpu %.6g  differing %.6g  (%s)\n", d.rmse,
+                        d.relativeMse, d.meanA, d.meanB, differingPixels(m.image, cpu), o.compare.c_str());
+        }
+        return 0;
+    }
+    if (o.kernels || o.pathsPerFrame || o.poolSize || !o.stats.empty())
+        throw std::invalid_argument("--kernels, --paths-per-frame, --pool-size and --stats need --mapping");
     rl::GpuRenderResult r = rl::renderPathTracerGpu(scene, params, o.spp);
 
     rl::saveImage(r.image, o.output);
@@ -132,6 +181,13 @@ int main(int argc, char** argv) {
     app.add_option("-o,--output", o.output, "Output image (.exr, .pfm); a PNG of the same name is written too");
     app.add_option("--compare", o.compare,
                    "Print the RMSE and the fraction of differing pixels against this (CPU) image");
+    app.add_option("--mapping", o.mapping,
+                   "PT mapping: naive-mk, naive-sk, regeneration-mk, regeneration-sk, streaming-mk (docs/mappings.md)");
+    app.add_option("--kernels", o.kernels,
+                   "Kernels per step of regeneration-mk / streaming-mk: 1, 2, 3 (4: streaming-mk)");
+    app.add_option("--paths-per-frame", o.pathsPerFrame, "Paths per frame of a mapping (default: one per pixel)");
+    app.add_option("--pool-size", o.poolSize, "Persistent lanes / path-state slots (default 132 x 2048)");
+    app.add_option("--stats", o.stats, "JSON of the mapping's SIMT statistics");
     try {
         app.parse(argc, argv);
         return run(o);

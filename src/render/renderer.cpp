@@ -10,6 +10,7 @@
 #include "accel/embree_tracer.h"
 #include "core/parallel.h"
 #include "render/bidir/bidir_renderer.h"
+#include "render/mapping/pt_mapping_renderer.h"
 
 namespace rl {
 
@@ -126,6 +127,10 @@ RenderResult renderProgressive(const Scene& scene, const RenderSettings& st, con
         throw std::invalid_argument("reference image is " + std::to_string(st.reference->width) + "x" +
                                     std::to_string(st.reference->height) + ", the render " +
                                     std::to_string(view.camera.width) + "x" + std::to_string(view.camera.height));
+    if (!st.mapping.name.empty()) {
+        validateMapping(st.algorithm, st.mapping.name, st.mapping.kernels);
+        return renderPtMapping(scene, st, progress);
+    }
     if (isBidirAlgorithm(st.algorithm)) return renderBidirProgressive(scene, st, progress);
     ThreadLimit limit(st.threads);
     if (st.accel == "embree") {

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/image.h"
+#include "render/mapping/mapping.h"
 #include "render/path_tracer.h"
 #include "scene/scene.h"
 
@@ -31,6 +32,7 @@ struct RenderSettings {
     std::string photonGrid = "full";    // full | stochastic-rectified | stochastic-original | kdtree
     std::string photonQuery = "while";  // naive | while
     bool vcmMerging = true;             // vcm without merging: LVC-BPT with VCM's code path (a test of it)
+    MappingConfig mapping;              // a wide-SIMD mapping of the algorithm (docs/mappings.md); empty name: none
 };
 
 // Per-iteration figures of the bidirectional algorithms (thesis Tables 4.2 and 4.6).
@@ -56,6 +58,7 @@ struct RenderStats {
     std::vector<ConvergencePoint> curve;
     std::vector<BidirIterationStats> bidir;  // one per iteration (bidirectional algorithms only)
     double averageLightPathLength = 0.0;     // lvc-bpt / vcm: the preparation pass's estimate
+    MappingStats mapping;                    // SIMT statistics when a mapping ran
     double raysPerSecond() const { return seconds > 0 ? double(rays + shadowRays) / seconds : 0.0; }
 };
 

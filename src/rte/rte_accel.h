@@ -66,6 +66,9 @@ struct RteBuildOptions {
     float traversalCost = 1.f;  // relative to one triangle test
     uint32_t treeletBytes = 0;  // 0: no treelets (depth-first order); else the byte budget per treelet
     bool packTreelets = true;   // pack subtrees smaller than the budget together (rte_layout.cpp)
+    // Depth cap (<= kRteMaxDepth): deeper ranges become leaves, so a traversal stack of
+    // maxDepth - 1 entries suffices (the unit's stack holds RteConfig::maxStackDepth).
+    int maxDepth = kRteMaxDepth;
 };
 
 // Intermediate binary tree of the SAH builder: all three layouts derive from it.

@@ -44,10 +44,11 @@ struct Builder {
             mayLeaf = true;
             for (uint32_t i = begin; i < end && mayLeaf; ++i) mayLeaf = !alone[ids[i]];
         }
-        if (mayLeaf && (n <= uint32_t(opt.maxLeafSize) || depth + 1 >= kRteMaxDepth)) {
+        const int maxDepth = std::min(opt.maxDepth, kRteMaxDepth);
+        if (mayLeaf && (n <= uint32_t(opt.maxLeafSize) || depth + 1 >= maxDepth)) {
             return makeLeaf(node, begin, end);
         }
-        if (depth + 1 >= kRteMaxDepth) throw std::length_error("RTE tree deeper than kRteMaxDepth");
+        if (depth + 1 >= maxDepth) throw std::length_error("RTE tree deeper than RteBuildOptions::maxDepth");
 
         const int kb = opt.bins;
         float bestCost = kInfinity;

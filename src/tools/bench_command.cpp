@@ -177,6 +177,8 @@ void addBenchCommands(CLI::App& app) {
     rc->callback([]() { runRaycastBench(args); });
     void addAlgorithmBenchCommand(CLI::App * bench);  // src/tools/bench_algorithms.cpp
     addAlgorithmBenchCommand(bench);
+    void addMappingBenchCommand(CLI::App * bench);  // src/tools/bench_mappings.cpp
+    addMappingBenchCommand(bench);
 }
 
 }  // namespace rl

@@ -46,6 +46,11 @@ struct RenderOptions {
     // Bidirectional and photon-mapping algorithms.
     float radius = 0.003f, alpha = 0.75f;
     std::string photonGrid = "full", photonQuery = "while";
+    // Wide-SIMD mapping (docs/mappings.md).
+    std::string mapping;
+    uint32_t kernels = 0;
+    uint64_t pathsPerFrame = 0;
+    uint32_t poolSize = 0;
 };
 
 void addRenderCommand(CLI::App& app, RenderOptions& options);
@@ -53,5 +58,6 @@ void addInfoCommand(CLI::App& app);
 void addDiffCommand(CLI::App& app);
 void addConvertCommand(CLI::App& app);
 void addBenchCommands(CLI::App& app);
+void addRteCommand(CLI::App& app);  // rte_command.cpp
 
 }  // namespace rl

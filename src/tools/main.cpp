@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
     rl::addDiffCommand(app);
     rl::addConvertCommand(app);
     rl::addBenchCommands(app);
+    rl::addRteCommand(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "core/image.h"
+#include "render/mapping/mapping_json.h"
 #include "render/renderer.h"
 #include "scene/scene.h"
 #include "tools/commands.h"
@@ -80,6 +81,7 @@ void writeStats(const std::string& path, const RenderOptions& o, const Scene& sc
                            {"camera_pass_seconds", b.cameraPassSeconds}});
         j["per_iteration"] = its;
     }
+    if (!s.mapping.empty()) addMappingStatsJson(s.mapping, j);
     if (!s.curve.empty()) {
         nlohmann::json curve = nlohmann::json::array();
         for (const ConvergencePoint& c : s.curve)
@@ -94,6 +96,9 @@ void writeStats(const std::string& path, const RenderOptions& o, const Scene& sc
 void runRender(const RenderOptions& o) {
     if (o.spp && o.seconds > 0) throw std::invalid_argument("give either --spp or --time, not both");
     if (!o.log.empty() && o.reference.empty()) throw std::invalid_argument("--log needs --reference");
+    if (o.mapping.empty() && (o.kernels || o.pathsPerFrame || o.poolSize))
+        throw std::invalid_argument("--kernels, --paths-per-frame and --pool-size need --mapping");
+    if (!o.mapping.empty()) validateMapping(o.algorithm, o.mapping, o.kernels);  // before loading the scene
     Scene scene;
     loadSceneForCommand(o.scene, scene);
 
@@ -113,6 +118,10 @@ void runRender(const RenderOptions& o) {
     st.alpha = o.alpha;
     st.photonGrid = o.photonGrid;
     st.photonQuery = o.photonQuery;
+    st.mapping.name = o.mapping;
+    st.mapping.kernels = o.kernels;
+    st.mapping.pathsPerFrame = o.pathsPerFrame;
+    st.mapping.poolSize = o.poolSize;
     st.iterations = o.spp;
     st.timeLimit = o.seconds;
     if (!o.spp && !(o.seconds > 0)) st.iterations = 16;
@@ -131,9 +140,11 @@ void runRender(const RenderOptions& o) {
     if (!o.log.empty()) writeCurve(o.log, r.stats);
     if (!o.stats.empty()) writeStats(o.stats, o, scene, r.stats, pathTracerParams(scene, st));
     const RenderStats& s = r.stats;
-    std::printf("%s: %s %dx%d, %u iterations in %.2f s, %.2f Mrays/s, %llu NaN/Inf dropped -> %s\n",
+    std::printf("%s: %s %dx%d, %u %s in %.2f s, %.2f Mrays/s, %llu NaN/Inf dropped -> %s\n",
                 o.scene.spec.c_str(), o.algorithm.c_str(), scene.camera.width, scene.camera.height, s.iterations,
+                s.mapping.empty() ? "iterations" : "frames",
                 s.seconds, s.raysPerSecond() * 1e-6, (unsigned long long)s.droppedSamples, o.output.c_str());
+    if (!s.mapping.empty()) std::printf("%s", formatMappingStats(s.mapping).c_str());
     if (!s.curve.empty()) std::printf("  final RMSE vs reference: %.6g\n", s.curve.back().rmse);
 }
 
@@ -151,6 +162,12 @@ void addRenderCommand(CLI::App& app, RenderOptions& o) {
     cmd->add_option("--photon-grid", o.photonGrid,
                     "Photon search: full, stochastic-rectified, stochastic-original, kdtree");
     cmd->add_option("--photon-query", o.photonQuery, "Photon query: naive or while");
+    cmd->add_option("--mapping", o.mapping,
+                    "Wide-SIMD mapping (pt: naive-mk, naive-sk, regeneration-mk, regeneration-sk, streaming-mk)");
+    cmd->add_option("--kernels", o.kernels,
+                    "Kernels per step of regeneration-mk / streaming-mk: 1, 2, 3 (4: streaming-mk)");
+    cmd->add_option("--paths-per-frame", o.pathsPerFrame, "Paths per frame of a mapping (default: one per pixel)");
+    cmd->add_option("--pool-size", o.poolSize, "Persistent lanes / path-state slots of regeneration and streaming");
     cmd->add_option("--accel", o.accel, "Ray caster: embree or bvh (raylab's own)");
     cmd->add_option("--mis", o.mis, "MIS heuristic: power or balance");
     cmd->add_option("--spp", o.spp, "Iterations (one path per pixel each)");

@@ -11,27 +11,11 @@
 #include <string>
 
 #include "core/image.h"
+#include "run_raylab.h"
 
 namespace fs = std::filesystem;
 
 namespace {
-
-struct RunResult {
-    int exitCode = -1;
-    std::string output;  // stdout and stderr
-};
-
-RunResult runRaylab(const std::string& args) {
-    std::string cmd = std::string(RAYLAB_BINARY) + " " + args + " 2>&1";
-    RunResult r;
-    FILE* p = popen(cmd.c_str(), "r");
-    if (!p) return r;
-    char buf[4096];
-    while (size_t n = fread(buf, 1, sizeof buf, p)) r.output.append(buf, n);
-    int status = pclose(p);
-    r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
-}
 
 std::string shared(const std::string& rel) { return std::string(RAYLAB_SHARED_SCENES) + "/" + rel; }
 

@@ -1,0 +1,76 @@
+// Mappings of an algorithm onto wide-SIMD hardware (thesis chapter 4): their
+// names, settings and the SIMT statistics every back end reports for them.
+// Host-only header (no kernel code): docs/mappings.md.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "render/mapping/simt.h"
+
+namespace rl {
+
+struct MappingInfo {
+    const char* name;
+    const char* algorithm;  // the --algo it maps
+    const char* thesis;     // the thesis's algorithm name
+};
+
+// Every mapping; names are unique across algorithms.
+const std::vector<MappingInfo>& mappingCatalog();
+
+// Throws std::invalid_argument when `mapping` is unknown, belongs to another
+// --algo, or `kernels` (0: the default) is set where it does not apply or out of 1..3.
+void validateMapping(const std::string& algorithm, const std::string& mapping, uint32_t kernels);
+
+enum class PtMappingKind { NaiveMk, NaiveSk, RegenerationMk, RegenerationSk, StreamingMk };
+PtMappingKind ptMappingKind(const std::string& name);
+
+// Persistent lanes / path-state slots of the regeneration and streaming
+// mappings: an H100's resident threads (132 SMs x 2048).
+constexpr uint32_t kDefaultPoolSize = 132 * 2048;
+
+struct MappingConfig {
+    std::string name;            // empty: no mapping (the reference renderer)
+    uint32_t kernels = 0;        // regeneration-mk, streaming-mk: 1, 2 or 3 (0: 3, the thesis's pseudo-code)
+    uint64_t pathsPerFrame = 0;  // 0: one path per pixel
+    uint32_t poolSize = 0;       // 0: kDefaultPoolSize, at most the paths per frame
+};
+
+// SIMT counters of one kernel, summed over its launches (perStep: by launch
+// index within the frame for multi-kernel mappings, by warp loop iteration for single-kernel ones).
+struct KernelStats {
+    std::string name;
+    uint64_t launches = 0;
+    LaunchRecord total{};
+    std::vector<LaunchRecord> perStep;
+    // Active lanes / 32 over the warps that executed (had an active lane).
+    static double utilization(const LaunchRecord& r) {
+        return r.activeWarps ? double(r.activeLanes) / (double(kWarpSize) * double(r.activeWarps)) : 0.0;
+    }
+    // Active lanes / lanes launched (idle warps included).
+    static double occupancy(const LaunchRecord& r) {
+        return r.launchedLanes ? double(r.activeLanes) / double(r.launchedLanes) : 0.0;
+    }
+};
+
+struct MappingStats {
+    std::string mapping;
+    uint32_t kernelCount = 0;
+    uint64_t pathsPerFrame = 0, poolSize = 0, frames = 0;
+    std::vector<KernelStats> kernels;
+    std::vector<std::pair<std::string, uint64_t>> memory;  // allocations (thesis Table 4.2)
+    uint64_t memoryBytes = 0;
+    std::vector<double> liveAfterStep;  // paths in flight after each extend launch, summed over frames
+    bool empty() const { return mapping.empty(); }
+};
+
+// The resolved settings of a PT mapping for an image of `pixels` pixels (throws on bad values).
+MappingConfig resolvePtMapping(const MappingConfig& c, uint64_t pixels);
+
+// Human-readable SIMT table (one line per kernel, then memory).
+std::string formatMappingStats(const MappingStats& s);
+
+}  // namespace rl

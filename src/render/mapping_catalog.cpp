@@ -1,0 +1,120 @@
+// Mapping names, validation and the SIMT statistics table (render/mapping/mapping.h).
+#include <cstdio>
+#include <stdexcept>
+
+#include "render/mapping/mapping.h"
+
+namespace rl {
+
+const std::vector<MappingInfo>& mappingCatalog() {
+    static const std::vector<MappingInfo> c = {
+        {"naive-mk", "pt", "NaivePTmk"},
+        {"naive-sk", "pt", "NaivePTsk"},
+        {"regeneration-mk", "pt", "RegenerationPTmk"},
+        {"regeneration-sk", "pt", "RegenerationPTsk"},
+        {"streaming-mk", "pt", "StreamingPTmk"},
+    };
+    return c;
+}
+
+static std::string namesFor(const std::string& algorithm) {
+    std::string s;
+    for (const MappingInfo& m : mappingCatalog())
+        if (algorithm.empty() || algorithm == m.algorithm) s += (s.empty() ? "" : ", ") + std::string(m.name);
+    return s.empty() ? "none" : s;
+}
+
+void validateMapping(const std::string& algorithm, const std::string& mapping, uint32_t kernels) {
+    const MappingInfo* found = nullptr;
+    for (const MappingInfo& m : mappingCatalog())
+        if (mapping == m.name) found = &m;
+    if (!found) throw std::invalid_argument("unknown mapping '" + mapping + "' (" + namesFor("") + ")");
+    if (algorithm != found->algorithm)
+        throw std::invalid_argument("mapping '" + mapping + "' maps --algo " + found->algorithm + ", not --algo " +
+                                    algorithm + " (mappings of " + algorithm + ": " + namesFor(algorithm) + ")");
+    const bool multi = mapping == "regeneration-mk" || mapping == "streaming-mk";
+    if (kernels && !multi)
+        throw std::invalid_argument("--kernels applies to regeneration-mk and streaming-mk, not " + mapping);
+    // 4: StreamingPTmk with the ray cast split off (thesis line 3781), streaming-mk only.
+    if (kernels > 4 || (kernels == 4 && mapping != "streaming-mk"))
+        throw std::invalid_argument("--kernels must be 1, 2 or 3 (4 for streaming-mk)");
+}
+
+PtMappingKind ptMappingKind(const std::string& name) {
+    if (name == "naive-mk") return PtMappingKind::NaiveMk;
+    if (name == "naive-sk") return PtMappingKind::NaiveSk;
+    if (name == "regeneration-mk") return PtMappingKind::RegenerationMk;
+    if (name == "regeneration-sk") return PtMappingKind::RegenerationSk;
+    if (name == "streaming-mk") return PtMappingKind::StreamingMk;
+    throw std::invalid_argument("unknown PT mapping '" + name + "'");
+}
+
+MappingConfig resolvePtMapping(const MappingConfig& c, uint64_t pixels) {
+    validateMapping("pt", c.name, c.kernels);
+    MappingConfig r = c;
+    if (!r.kernels) r.kernels = 3;
+    if (!r.pathsPerFrame) r.pathsPerFrame = pixels;
+    // Path indices within a frame are 32-bit, kNoPath excluded; slot arrays index with 32 bits too.
+    if (r.pathsPerFrame >= (uint64_t(1) << 31)) throw std::invalid_argument("--paths-per-frame must be below 2^31");
+    if (!r.poolSize) r.poolSize = kDefaultPoolSize;
+    // Whole warps, no more than a frame's paths need.
+    uint64_t cap = (r.pathsPerFrame + kWarpSize - 1) / kWarpSize * kWarpSize;
+    if (r.poolSize > cap) r.poolSize = uint32_t(cap);
+    r.poolSize = (r.poolSize + kWarpSize - 1) / kWarpSize * kWarpSize;
+    return r;
+}
+
+static std::string bytes(double b) {
+    char buf[32];
+    if (b >= 1 << 30)
+        std::snprintf(buf, sizeof buf, "%.2f GiB", b / (1 << 30));
+    else if (b >= 1 << 20)
+        std::snprintf(buf, sizeof buf, "%.2f MiB", b / (1 << 20));
+    else
+        std::snprintf(buf, sizeof buf, "%.1f KiB", b / 1024);
+    return buf;
+}
+
+std::string formatMappingStats(const MappingStats& s) {
+    std::string o;
+    char line[256];
+    const bool pooled = s.mapping.rfind("naive", 0) != 0;  // the naive mappings have one lane per path
+    std::snprintf(line, sizeof line, "mapping %s (%u kernel%s), %llu paths/frame, %llu lanes, %llu frames\n",
+                  s.mapping.c_str(), s.kernelCount, s.kernelCount == 1 ? "" : "s",
+                  (unsigned long long)s.pathsPerFrame,
+                  (unsigned long long)(pooled ? s.poolSize : s.pathsPerFrame), (unsigned long long)s.frames);
+    o += line;
+    std::snprintf(line, sizeof line, "  %-26s %9s %10s %10s %14s %14s\n", "kernel", "launches", "lane util",
+                  "occupancy", "loaded/frame", "stored/frame");
+    o += line;
+    const double frames = s.frames ? double(s.frames) : 1.0;
+    for (const KernelStats& k : s.kernels) {
+        std::snprintf(line, sizeof line, "  %-26s %9llu %9.1f%% %9.1f%% %14s %14s\n", k.name.c_str(),
+                      (unsigned long long)k.launches, 100 * KernelStats::utilization(k.total),
+                      100 * KernelStats::occupancy(k.total), bytes(k.total.bytesLoaded / frames).c_str(),
+                      bytes(k.total.bytesStored / frames).c_str());
+        o += line;
+        std::string steps = "    utilization by step:";
+        for (size_t i = 0; i < k.perStep.size() && i < 12; ++i) {
+            std::snprintf(line, sizeof line, " %.0f%%", 100 * KernelStats::utilization(k.perStep[i]));
+            steps += line;
+        }
+        if (k.perStep.size() > 12) steps += " ...";
+        o += steps + "\n";
+    }
+    if (!s.liveAfterStep.empty()) {
+        std::string q = "  paths in flight after each step (per frame):";
+        for (size_t i = 0; i < s.liveAfterStep.size() && i < 12; ++i) {
+            std::snprintf(line, sizeof line, " %.0f", s.liveAfterStep[i] / frames);
+            q += line;
+        }
+        if (s.liveAfterStep.size() > 12) q += " ...";
+        o += q + "\n";
+    }
+    o += "  memory:";
+    for (const auto& m : s.memory) o += " " + m.first + " " + bytes(double(m.second)) + ";";
+    o += " total " + bytes(double(s.memoryBytes)) + "\n";
+    return o;
+}
+
+}  // namespace rl

@@ -1,0 +1,122 @@
+// Validation of unit results against Embree (see rte_validate.h).
+#include "rte/rte_validate.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <mutex>
+
+#include "accel/bvh.h"  // intersectTriangle
+#include "accel/embree_tracer.h"
+#include "core/parallel.h"
+#include "rte/rte_accel.h"
+#include "rte/rte_traverse.h"
+
+namespace rl {
+namespace {
+
+bool sameT(float a, float b) { return fabsf(a - b) <= kRteValidationRelT * maxf(fabsf(a), fabsf(b)); }
+
+// t at which `ray` hits triangle `prim` in [tmin, tmax] by raylab's test, or -1.
+float triangleT(const SceneView& s, uint32_t prim, const Ray& ray) {
+    if (prim >= s.numTriangles) return -1.f;
+    const uint32_t* idx = s.indices + 3 * prim;
+    Vec3 v0 = s.positions[idx[0]], e1 = s.positions[idx[1]] - v0, e2 = s.positions[idx[2]] - v0;
+    float t, u, v;
+    return intersectTriangle(ray.origin, ray.dir, v0, e1, e2, ray.tmin, ray.tmax, t, u, v) ? t : -1.f;
+}
+
+float edgeDistance(const Hit& h) { return minf(minf(h.u, h.v), 1.f - h.u - h.v); }
+bool sameBits(const Hit& a, const Hit& b) {
+    return a.prim == b.prim && std::memcmp(&a.t, &b.t, sizeof a.t) == 0 && std::memcmp(&a.u, &b.u, sizeof a.u) == 0 &&
+           std::memcmp(&a.v, &b.v, sizeof a.v) == 0;
+}
+
+// Different primitives at the same t, and the ray really hits both there.
+bool isTie(const SceneView& scene, const Ray& r, const Hit& a, const Hit& b) {
+    if (!a.valid() || !b.valid() || a.prim == b.prim || !sameT(a.t, b.t)) return false;
+    float ta = triangleT(scene, a.prim, r), tb = triangleT(scene, b.prim, r);
+    return ta >= 0.f && tb >= 0.f && sameT(ta, a.t) && sameT(tb, b.t);
+}
+
+std::string describe(const Ray& r, const Hit& e, const Hit& u, const char* name = "embree") {
+    char buf[320];
+    std::snprintf(buf, sizeof buf,
+                  "o (%.9g %.9g %.9g) d (%.9g %.9g %.9g) [%g, %g]: %s %s %u t %.9g | unit %s %u t %.9g",
+                  r.origin.x, r.origin.y, r.origin.z, r.dir.x, r.dir.y, r.dir.z, r.tmin, r.tmax, name,
+                  e.valid() ? "hit" : "miss", e.prim, e.t, u.valid() ? "hit" : "miss", u.prim, u.t);
+    return buf;
+}
+
+}  // namespace
+
+RteValidation validateRteRays(const SceneView& scene, const EmbreeTracer& embree, const RteAccel& accel,
+                              const std::vector<Ray>& rays, const std::vector<Hit>& hits) {
+    RteValidation total;
+    std::mutex mutex;
+    const int64_t n = int64_t(std::min(rays.size(), hits.size()));
+    parallelForChunks(
+        n,
+        [&](int64_t begin, int64_t end) {
+            RteValidation v;
+            for (int64_t i = begin; i < end; ++i) {
+                const Ray& r = rays[i];
+                const Hit& u = hits[i];
+                Hit e, ref;
+                embree.intersect(r, e);
+                rteIntersect(accel.bytes.data(), accel.bytes.size(), r, ref);
+                ++v.rays;
+                bool exact = sameBits(u, ref);
+                if (!exact && isTie(scene, r, u, ref)) {
+                    ++v.referenceTies;
+                    exact = true;
+                }
+                if (!exact) {
+                    ++v.referenceMismatches;
+                    if (v.examples.size() < 4) v.examples.push_back(describe(r, ref, u, "reference"));
+                }
+                if (!e.valid() && !u.valid()) continue;
+                if (e.valid() && u.valid() && sameT(e.t, u.t)) {
+                    ++v.hits;
+                    if (e.prim == u.prim) continue;
+                    if (isTie(scene, r, e, u)) {
+                        ++v.ties;
+                        continue;
+                    }
+                }
+                const Hit& nearer = e.valid() && (!u.valid() || e.t < u.t) ? e : u;
+                if (exact && edgeDistance(nearer) < kRteEdgeRounding) {
+                    ++v.edgeRounding;
+                    continue;
+                }
+                ++v.mismatches;
+                if (v.examples.size() < 4) v.examples.push_back(describe(r, e, u));
+            }
+            std::lock_guard<std::mutex> lock(mutex);
+            total.rays += v.rays, total.hits += v.hits, total.ties += v.ties, total.mismatches += v.mismatches;
+            total.edgeRounding += v.edgeRounding, total.referenceMismatches += v.referenceMismatches;
+            total.referenceTies += v.referenceTies;
+            for (std::string& s : v.examples)
+                if (total.examples.size() < 8) total.examples.push_back(std::move(s));
+        },
+        4096);
+    return total;
+}
+
+uint64_t countDifferingPixels(const Image& a, const Image& b, float relTolerance) {
+    if (a.width != b.width || a.height != b.height) throw ImageError("countDifferingPixels: image sizes differ");
+    uint64_t differ = 0;
+    for (size_t p = 0; p < size_t(a.width) * size_t(a.height); ++p) {
+        const float *x = &a.rgb[3 * p], *y = &b.rgb[3 * p];
+        if (relTolerance == 0.f) {
+            differ += std::memcmp(x, y, 3 * sizeof(float)) != 0;
+            continue;
+        }
+        bool d = false;
+        for (int c = 0; c < 3; ++c) d |= !(fabsf(x[c] - y[c]) <= relTolerance * maxf(fabsf(x[c]), fabsf(y[c])));
+        differ += d;
+    }
+    return differ;
+}
+
+}  // namespace rl

@@ -1,0 +1,228 @@
+// `raylab rte SCENE`: a workload (ao16 | pt) through the cycle-level model of
+// the ray traversal engine (docs/rte.md), the statistics of thesis Tables
+// 3.1-3.3, and the validation of every ray against Embree plus, for AO, of the
+// image against the software renderer. Validation failures exit non-zero.
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+#include "accel/embree_tracer.h"
+#include "core/parallel.h"
+#include "render/renderer.h"
+#include "rte/rte_accel.h"
+#include "rte/rte_report.h"
+#include "rte/rte_validate.h"
+#include "rte/rte_workload.h"
+#include "scene/scene.h"
+#include "tools/commands.h"
+
+namespace rl {
+namespace {
+
+struct RteArgs {
+    SceneArgs scene;
+    std::string workload = "ao16", shader = "tail", treelets, l2, accel = "bkd";
+    std::string config, json, output;
+    float aoRadius = kRteDefaultAoRadius;
+    uint32_t seed = 0, spp = 1, maxDepth = 0;
+    int threads = 0;
+    // RteConfig overrides, applied after --config when given.
+    uint32_t threadsHw = 0, traversalLatency = 0, geometryLatency = 0, memoryLatency = 0, l2Latency = 0;
+    uint32_t stackMemory = 0, stackDepth = 0, treeletBytes = 0;
+    double memBytesPerCycle = 0.0, clockGHz = 0.0;
+    std::vector<std::pair<CLI::Option*, std::function<void(RteConfig&)>>> overrides;
+};
+
+RteAccelKind parseAccel(const std::string& s) {
+    for (RteAccelKind k : {RteAccelKind::BKd, RteAccelKind::NodeBvh, RteAccelKind::ChildBvh})
+        if (s == rteAccelName(k)) return k;
+    throw std::invalid_argument("--accel '" + s + "': expected bkd, node-bvh or child-bvh");
+}
+bool parseOnOff(const std::string& s, const char* option) {
+    if (s == "on") return true;
+    if (s == "off") return false;
+    throw std::invalid_argument(std::string(option) + " '" + s + "': expected on or off");
+}
+
+RteConfig makeConfig(const RteArgs& a) {
+    RteConfig c;
+    if (!a.config.empty()) loadRteConfig(a.config, c);
+    if (!a.treelets.empty()) c.treelets = parseOnOff(a.treelets, "--treelets");
+    if (!a.l2.empty()) c.l2 = parseOnOff(a.l2, "--l2");
+    for (auto& [option, apply] : a.overrides)
+        if (option->count()) apply(c);
+    validateRteConfig(c);
+    return c;
+}
+
+double secondsSince(std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+void runRte(const RteArgs& a) {
+    RteWorkloadOptions wo;
+    if (a.workload != "ao16" && a.workload != "pt")
+        throw std::invalid_argument("--workload '" + a.workload + "': expected ao16 or pt");
+    if (a.shader == "tail")
+        wo.shader = RteShader::TailRecursive;
+    else if (a.shader == "continuation")
+        wo.shader = RteShader::Continuation;
+    else
+        throw std::invalid_argument("--shader '" + a.shader + "': expected tail or continuation");
+    const RteAccelKind kind = parseAccel(a.accel);
+    const RteConfig cfg = makeConfig(a);
+    ThreadLimit limit(a.threads);
+
+    Scene scene;
+    loadSceneForCommand(a.scene, scene, /*defaultSunIfUnlit=*/a.workload == "pt");
+    const SceneView view = scene.view();
+    if (view.numSpheres > 0)
+        throw std::invalid_argument("the RTE unit intersects triangles only; " + a.scene.spec + " has " +
+                                    std::to_string(view.numSpheres) + " sphere(s)");
+    if (view.numTriangles == 0) throw std::invalid_argument(a.scene.spec + ": the scene has no triangles");
+    wo.seed = a.seed, wo.spp = a.spp, wo.aoRadius = a.aoRadius;
+    RenderSettings rs;
+    rs.maxDepth = a.maxDepth;
+    wo.maxDepth = pathTracerParams(scene, rs).maxDepth;
+
+    auto t0 = std::chrono::steady_clock::now();
+    RteBuildOptions bo;
+    if (cfg.treelets) bo.treeletBytes = cfg.treeletBytes;
+    bo.maxDepth = int(cfg.maxStackDepth) + 1;  // the unit's stack must hold the deepest path
+    const RteAccel accel = buildRteAccel(view, kind, bo);
+    const double buildSeconds = secondsSince(t0);
+
+    std::unique_ptr<RteShadingWorkload> workload = makeRteWorkload(a.workload, view, wo);
+    RteUnit unit(accel, cfg);
+    t0 = std::chrono::steady_clock::now();
+    runRteWorkload(unit, *workload);
+    const double simSeconds = secondsSince(t0);
+    const RteStats& st = unit.stats();
+
+    // Validation after the run, in parallel: every ray against Embree; the image
+    // against the same shading with an immediate ray caster.
+    t0 = std::chrono::steady_clock::now();
+    EmbreeScene embree(view);
+    RteValidation v = validateRteRays(view, embree.tracer(), accel, workload->rays(), workload->hits());
+    std::unique_ptr<RteShadingWorkload> software = makeRteWorkload(a.workload, view, [&] {
+        RteWorkloadOptions o = wo;
+        o.record = false;
+        return o;
+    }());
+    software->runImmediate(accel);
+    const Image image = workload->image();
+    // AO sums integers: bitwise. pt sums a pixel's contributions (tail) or paths (spp > 1) in
+    // arrival order, which differs from the immediate caster's: allow the double-sum rounding.
+    const float tolerance = a.workload == "pt" ? 1e-5f : 0.f;
+    const uint64_t differing = countDifferingPixels(image, software->image(), tolerance);
+    const double validateSeconds = secondsSince(t0);
+
+    const double raysPerHostSecond = simSeconds > 0 ? double(st.rays) / simSeconds : 0.0;
+    const double cyclesPerHostSecond = simSeconds > 0 ? double(st.cycles) / simSeconds : 0.0;
+    std::printf("raylab rte: %s, %s, %s shader, %s, treelets %s, L2 %s, %dx%d, %u spp\n", a.scene.spec.c_str(),
+                a.workload.c_str(), rteShaderName(wo.shader), rteAccelName(kind), cfg.treelets ? "on" : "off",
+                cfg.l2 ? "on" : "off", int(workload->width()), int(workload->height()), wo.spp);
+    char speed[128];
+    std::snprintf(speed, sizeof speed, "%.3g rays/s, %.3g cycles/s (%.2f s)", raysPerHostSecond, cyclesPerHostSecond,
+                  simSeconds);
+    std::printf("%s", rteStatsTable(st, cfg,
+                                    {{"Mismatches vs Embree", std::to_string(v.mismatches)},
+                                     {"Ties (same t, both triangles hit)", std::to_string(v.ties)},
+                                     {"Edge rounding (unit = reference traversal)", std::to_string(v.edgeRounding)},
+                                     {"Mismatches vs reference traversal", std::to_string(v.referenceMismatches)},
+                                     {"Ties with the reference traversal", std::to_string(v.referenceTies)},
+                                     {"Image pixels differing from software", std::to_string(differing)},
+                                     {"Simulator speed (host)", speed}})
+                          .c_str());
+    for (const std::string& e : v.examples) std::printf("  mismatch: %s\n", e.c_str());
+
+    if (!a.json.empty()) {
+        nlohmann::json j = rteStatsJson(st, cfg);
+        j["mismatches"] = v.mismatches;
+        j["ties"] = v.ties;
+        j["edge_rounding"] = v.edgeRounding;
+        j["reference_mismatches"] = v.referenceMismatches;
+        j["reference_ties"] = v.referenceTies;
+        j["validated_rays"] = v.rays;
+        j["image_differing_pixels"] = differing;
+        j["sim_rays_per_host_s"] = raysPerHostSecond;
+        j["sim_cycles_per_host_s"] = cyclesPerHostSecond;
+        j["sim_host_seconds"] = simSeconds;
+        j["build_host_seconds"] = buildSeconds;
+        j["validate_host_seconds"] = validateSeconds;
+        j["config"] = nlohmann::json::parse(rteConfigJson(cfg));
+        j["scene"] = a.scene.spec;
+        j["triangles"] = view.numTriangles;
+        j["accel_nodes"] = accel.numNodes;
+        j["accel_bytes"] = accel.bytes.size();
+        j["treelets"] = accel.treeletBytes.size();
+        j["options"] = {{"workload", a.workload}, {"shader", rteShaderName(wo.shader)},
+                        {"accel", rteAccelName(kind)},  {"width", workload->width()},
+                        {"height", workload->height()}, {"spp", wo.spp},
+                        {"seed", wo.seed},              {"ao_radius", wo.aoRadius},
+                        {"max_depth", wo.maxDepth},     {"dropped_contributions", workload->droppedContributions()}};
+        std::ofstream f(a.json);
+        if (!(f << j.dump(2) << "\n")) throw std::runtime_error("cannot write " + a.json);
+    }
+    if (!a.output.empty()) saveImage(image, a.output);
+    if (v.mismatches > 0 || v.referenceMismatches > 0 || differing > 0)
+        throw std::runtime_error("validation failed: " + std::to_string(v.mismatches) + " rays differ from Embree, " +
+                                 std::to_string(v.referenceMismatches) + " from the reference traversal, " +
+                                 std::to_string(differing) + " pixels from the software renderer");
+}
+
+}  // namespace
+
+void addRteCommand(CLI::App& app) {
+    auto a = std::make_shared<RteArgs>();
+    CLI::App* cmd = app.add_subcommand("rte", "Run a workload through the simulated ray traversal engine (docs/rte.md)");
+    cmd->add_option("scene", a->scene.spec, "Scene file or built-in name (triangles only)")->required();
+    addSceneOptions(cmd, a->scene);
+    cmd->add_option("--workload", a->workload, "ao16 (16 AO rays per pixel) or pt (path tracing with NEE)")
+        ->capture_default_str();
+    cmd->add_option("--shader", a->shader, "Shader model: tail (tail-recursive) or continuation")
+        ->capture_default_str();
+    cmd->add_option("--treelets", a->treelets, "Treelets with the lazy scheduler: on|off (default: config, off)");
+    cmd->add_option("--l2", a->l2, "The 1 MB L2 cache: on|off (default: config, off)");
+    cmd->add_option("--accel", a->accel, "bkd, node-bvh or child-bvh")->capture_default_str();
+    cmd->add_option("--config", a->config, "RteConfig JSON file (keys as in rte_config.h)");
+    cmd->add_option("--json", a->json, "Write the statistics as JSON");
+    cmd->add_option("-o,--output", a->output, "Write the AO (or PT) image (.exr, .pfm, .png)");
+    cmd->add_option("--ao-radius", a->aoRadius,
+                    "AO ray length, fraction of the bounding-box diagonal (the thesis gives none)")
+        ->capture_default_str();
+    cmd->add_option("--seed", a->seed, "Random seed")->capture_default_str();
+    cmd->add_option("--spp", a->spp, "Camera samples per pixel")->capture_default_str();
+    cmd->add_option("--max-depth", a->maxDepth, "pt: maximum path segments (0: the scene's, else 1024)");
+    cmd->add_option("--threads", a->threads, "Host threads for validation (0: all)");
+    auto over = [&](const char* name, auto& field, const char* help, auto apply) {
+        CLI::Option* o = cmd->add_option(name, field, help);
+        a->overrides.emplace_back(o, [&field, apply](RteConfig& c) { apply(c, field); });
+    };
+    over("--threads-hw", a->threadsHw, "Hardware threads of 4 rays (default 64)",
+         [](RteConfig& c, uint32_t v) { c.threads = v; });
+    over("--traversal-latency", a->traversalLatency, "Traversal unit latency [cycles] (14)",
+         [](RteConfig& c, uint32_t v) { c.traversalLatency = v; });
+    over("--geometry-latency", a->geometryLatency, "Geometry unit latency [cycles] (36)",
+         [](RteConfig& c, uint32_t v) { c.geometryLatency = v; });
+    over("--memory-latency", a->memoryLatency, "Main memory latency [cycles] (600)",
+         [](RteConfig& c, uint32_t v) { c.memoryLatency = v; });
+    over("--l2-latency", a->l2Latency, "L2 latency [cycles] (100)", [](RteConfig& c, uint32_t v) { c.l2Latency = v; });
+    over("--mem-bytes-per-cycle", a->memBytesPerCycle, "Memory bandwidth limit [bytes/cycle] (0: unlimited)",
+         [](RteConfig& c, double v) { c.memoryBytesPerCycle = v; });
+    over("--stack-memory", a->stackMemory, "On-chip stack memory [bytes] (32768); the rest spills",
+         [](RteConfig& c, uint32_t v) { c.stackMemoryBytes = v; });
+    over("--stack-depth", a->stackDepth, "Maximum traversal stack depth (32)",
+         [](RteConfig& c, uint32_t v) { c.maxStackDepth = v; });
+    over("--treelet-bytes", a->treeletBytes, "Treelet size [node bytes] (32768)",
+         [](RteConfig& c, uint32_t v) { c.treeletBytes = v; });
+    over("--clock-ghz", a->clockGHz, "Clock converting cycles to seconds (2.0)",
+         [](RteConfig& c, double v) { c.clockGHz = v; });
+    cmd->callback([a] { runRte(*a); });
+}
+
+}  // namespace rl
