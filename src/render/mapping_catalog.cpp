@@ -80,8 +80,7 @@ std::string formatMappingStats(const MappingStats& s) {
     char line[256];
     const bool pooled = s.mapping.rfind("naive", 0) != 0;  // the naive mappings have one lane per path
     std::snprintf(line, sizeof line, "mapping %s (%u kernel%s), %llu paths/frame, %llu lanes, %llu frames\n",
-                  s.mapping.c_str(), s.kernelCount, s.kernelCount == 1 ? "" : "s",
-                  (unsigned long long)s.pathsPerFrame,
+                  s.mapping.c_str(), s.kernelCount, s.kernelCount == 1 ? "" : "s", (unsigned long long)s.pathsPerFrame,
                   (unsigned long long)(pooled ? s.poolSize : s.pathsPerFrame), (unsigned long long)s.frames);
     o += line;
     std::snprintf(line, sizeof line, "  %-26s %9s %10s %10s %14s %14s\n", "kernel", "launches", "lane util",

@@ -93,19 +93,22 @@ RenderResult renderWith(const Scene& scene, const SceneView& view, const Tracer&
         // The film adds each pixel's paths in path order, as the reference adds its iterations.
         std::atomic<uint64_t> frameDropped{0};
         const float* res = runner.results();
-        parallelForChunks(int64_t(pixels), [&](int64_t b, int64_t e) {
-            uint64_t local = 0;
-            for (int64_t p = b; p < e; ++p)
-                for (uint64_t j = firstPathOfPixel(done, pixels, p); j < f.numPaths; j += pixels) {
-                    bool d;
-                    Vec3 r = finishedRadiance(Vec3(res[3 * j], res[3 * j + 1], res[3 * j + 2]), &d);
-                    local += d;
-                    film[p * 3] += r.x;
-                    film[p * 3 + 1] += r.y;
-                    film[p * 3 + 2] += r.z;
-                }
-            frameDropped += local;
-        }, 256);
+        parallelForChunks(
+            int64_t(pixels),
+            [&](int64_t b, int64_t e) {
+                uint64_t local = 0;
+                for (int64_t p = b; p < e; ++p)
+                    for (uint64_t j = firstPathOfPixel(done, pixels, p); j < f.numPaths; j += pixels) {
+                        bool d;
+                        Vec3 r = finishedRadiance(Vec3(res[3 * j], res[3 * j + 1], res[3 * j + 2]), &d);
+                        local += d;
+                        film[p * 3] += r.x;
+                        film[p * 3 + 1] += r.y;
+                        film[p * 3 + 2] += r.z;
+                    }
+                frameDropped += local;
+            },
+            256);
         rendering += std::chrono::duration<double>(Clock::now() - t0).count();
         done += f.numPaths;
         dropped += frameDropped.load();

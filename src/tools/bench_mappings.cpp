@@ -40,6 +40,17 @@ double median(std::vector<double> v) {
     return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
 }
 
+// One timed repeat's settings (seed = repeat); the caller adds the mapping.
+RenderSettings benchSettings(const MappingBenchArgs& a, int repeat) {
+    RenderSettings st;
+    st.algorithm = a.algorithm;
+    st.accel = a.accel;
+    st.threads = a.threads;
+    st.timeLimit = a.seconds;
+    st.seed = uint32_t(repeat);
+    return st;
+}
+
 void runMappingBench(const MappingBenchArgs& a) {
     warningsQuiet() = true;
     SceneArgs sa = a.scene;
@@ -78,12 +89,7 @@ void runMappingBench(const MappingBenchArgs& a) {
             uint64_t memory = 0;
             double utilization = 0.0;
             for (int rep = 0; rep < a.repeats; ++rep) {
-                RenderSettings st;
-                st.algorithm = a.algorithm;
-                st.accel = a.accel;
-                st.threads = a.threads;
-                st.timeLimit = a.seconds;
-                st.seed = uint32_t(rep);
+                RenderSettings st = benchSettings(a, rep);
                 st.mapping.name = c.mapping;
                 st.mapping.kernels = c.kernels;
                 st.mapping.pathsPerFrame = a.pathsPerFrame[i];
@@ -114,6 +120,14 @@ void runMappingBench(const MappingBenchArgs& a) {
         }
         std::printf("\n");
     }
+    // Context: the renderer without a mapping (tracePath per pixel, one iteration per pass).
+    std::vector<double> refRates;
+    for (int rep = 0; rep < a.repeats; ++rep) {
+        refRates.push_back(renderProgressive(scene, benchSettings(a, rep)).stats.raysPerSecond());
+    }
+    const double ref = median(refRates);
+    out.push_back({{"mapping", "none"}, {"rays_per_second", ref}, {"repeats", refRates}});
+    std::printf("%-20s %8.2f Mrays/s (the renderer without a mapping)\n", "reference", ref * 1e-6);
     std::printf("ratio: to %s at the same paths per frame; u: lane utilization of the extend kernel\n",
                 a.baseline.c_str());
     if (!a.json.empty()) {

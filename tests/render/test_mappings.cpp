@@ -61,8 +61,9 @@ TEST(Mappings, EveryPtMappingReproducesTheReferenceBitwise) {
     for (const Case& c : kCases)
         for (uint64_t ppf : {uint64_t(0), uint64_t(700)}) {
             const RenderResult r = render(s, c.mapping, c.kernels, ppf, ppf ? 96 : 0);
-            expectSameImage(ref, r, std::string(c.mapping) + " kernels " + std::to_string(c.kernels) +
-                                        " paths/frame " + std::to_string(ppf));
+            expectSameImage(ref, r,
+                            std::string(c.mapping) + " kernels " + std::to_string(c.kernels) + " paths/frame " +
+                                std::to_string(ppf));
             uint64_t rays = 0, shadowRays = 0;
             for (const KernelStats& k : r.stats.mapping.kernels) rays += k.total.rays, shadowRays += k.total.shadowRays;
             EXPECT_EQ(rays, ref.stats.rays) << c.mapping;

@@ -56,13 +56,17 @@ class PtMappingRunner {
                         ShadowSlots{{b.allocWords(size_t(pool) * ShadowSlots::kWords, "shadow rays", kNoPath), pool}};
                 break;
             }
-            case PtMappingKind::NaiveSk: names_ = {"path"}; break;
-            case PtMappingKind::RegenerationSk: names_ = {"path", "path:regenerate"}; break;
+            case PtMappingKind::NaiveSk:
+                names_ = {"path"};
+                break;
+            case PtMappingKind::RegenerationSk:
+                names_ = {"path", "path:regenerate"};
+                break;
         }
         // Kernels per step: NaivePTmk has three, the single-kernel mappings one.
-        kernels_ = kind_ == PtMappingKind::NaiveMk ? 3
+        kernels_ = kind_ == PtMappingKind::NaiveMk                                               ? 3
                    : (kind_ == PtMappingKind::NaiveSk || kind_ == PtMappingKind::RegenerationSk) ? 1
-                                                                                                   : k;
+                                                                                                 : k;
         results_ = b.allocFloats(size_t(n) * 3, "path results");
         counters_ = b.allocWords(kNumPtCounters, "counters", 0);
         records_ = b.allocRecords(names_.size() * kMaxSteps);

@@ -22,7 +22,7 @@ struct PtFrame {
     uint64_t firstPath = 0;  // run-wide index of this frame's path 0
     uint32_t numPaths = 0;   // paths in this frame
     uint32_t numPixels = 0;
-    float* results = nullptr;     // 3 floats per path: its finished radiance (the film adds them in path order)
+    float* results = nullptr;      // 3 floats per path: its finished radiance (the film adds them in path order)
     uint32_t* counters = nullptr;  // kNumPtCounters words
 };
 
@@ -240,7 +240,8 @@ struct StreamRegenerateKernel {
 // a launch of at most kPersistentTraceLanes lanes whose warps fetch batches of 32 rays from a global
 // counter (one atomic per batch) until the pool [0, count) is exhausted, each lane running
 // BvhTracer's while-while traversal (an interior-node loop, then a leaf loop) on its ray.
-constexpr uint32_t kPersistentTraceLanes = 132 * 16 * 32;  // H100: 132 SMs x 16 warps at 128 registers
+// H100: 132 SMs x 32 warps (at the kernel's 56 registers, 32 warps use 57344 of an SM's 65536).
+constexpr uint32_t kPersistentTraceLanes = 132 * 32 * 32;
 struct PersistentTraceKernel {
     PtFrame f;
     PathSlots in;
@@ -312,7 +313,8 @@ struct StreamExtendKernel {
             } else {
                 alive[l] = extendPath(f, tracer, path[l], st[l], q[l], t[l]);
             }
-            if (q[l].valid && inlineShadow && shadowVisible(tracer, q[l], t[l])) st[l].radiance = q[l].radianceIfVisible;
+            if (q[l].valid && inlineShadow && shadowVisible(tracer, q[l], t[l]))
+                st[l].radiance = q[l].radianceIfVisible;
             direct[l] = q[l].valid && !inlineShadow;
             if (!alive[l]) writeResult(f, path[l], st[l].radiance);  // a pending shadow ray may still add to it
         }
@@ -405,7 +407,7 @@ struct SingleKernel {
                 ShadowQuery q;
                 const bool more = extendPath(f, tracer, path[l], st[l], q, t[l]);
                 if (q.valid && shadowVisible(tracer, q, t[l])) st[l].radiance = q.radianceIfVisible;  // (c)
-                if (!more) {  // (b)
+                if (!more) {                                                                          // (b)
                     writeResult(f, path[l], st[l].radiance);
                     act[l] = false;
                 }

@@ -41,9 +41,9 @@ RL_HD inline void atomicAdd64(unsigned long long* p, unsigned long long v) {
 // SIMT counters of one kernel at one step (a launch of a multi-kernel mapping,
 // a loop iteration of a single-kernel one), summed over launches and frames.
 struct LaunchRecord {
-    unsigned long long activeLanes;    // lanes that did the kernel's work
-    unsigned long long activeWarps;    // warps with at least one such lane (the ones that execute)
-    unsigned long long launchedLanes;  // lanes launched (whole warps)
+    unsigned long long activeLanes;               // lanes that did the kernel's work
+    unsigned long long activeWarps;               // warps with at least one such lane (the ones that execute)
+    unsigned long long launchedLanes;             // lanes launched (whole warps)
     unsigned long long bytesLoaded, bytesStored;  // path state moved through global memory
     unsigned long long rays, shadowRays;
 };
