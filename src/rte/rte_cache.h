@@ -18,9 +18,7 @@ public:
         lineShift_ = 0;
         while ((1u << lineShift_) < c.lineBytes) ++lineShift_;
         sets_ = c.sizeBytes / (c.ways * c.lineBytes);
-        tags_.assign(size_t(sets_) * ways_, kEmpty);
-        ready_.assign(tags_.size(), 0);
-        used_.assign(tags_.size(), 0);
+        way_.assign(size_t(sets_) * ways_, Way{});
     }
 
     uint32_t lineBytes() const { return lineBytes_; }
@@ -35,32 +33,34 @@ public:
         size_t base = size_t(line & (sets_ - 1)) * ways_;
         ++st.accesses;
         ++clock_;
-        size_t victim = base;
-        for (size_t w = base; w < base + ways_; ++w) {
-            if (tags_[w] == line) {
-                used_[w] = clock_;
-                if (ready_[w] <= now) {
+        Way* set = &way_[base];
+        Way* victim = set;
+        for (Way* w = set; w < set + ways_; ++w) {
+            if (w->tag == line) {
+                w->used = clock_;
+                if (w->ready <= now) {
                     ++st.hits;
                     return now;
                 }
                 ++st.mergedMisses;
-                return ready_[w];
+                return w->ready;
             }
-            if (used_[w] < used_[victim]) victim = w;  // empty ways have used_ 0: taken first
+            if (w->used < victim->used) victim = w;  // empty ways have used 0: taken first
         }
         ++st.misses;
         st.bytesFetched += lineBytes_;
-        tags_[victim] = line;
-        used_[victim] = clock_;
-        ready_[victim] = fill(line << lineShift_, now);
-        return ready_[victim];
+        victim->tag = line, victim->used = clock_;
+        victim->ready = fill(line << lineShift_, now);
+        return victim->ready;
     }
 
 private:
-    static constexpr uint64_t kEmpty = ~uint64_t(0);
+    struct Way {  // one host cache line holds most of a set
+        uint64_t tag = ~uint64_t(0), ready = 0, used = 0;
+    };
     uint32_t ways_, lineBytes_, lineShift_ = 0, sets_ = 1;
     uint64_t clock_ = 0;
-    std::vector<uint64_t> tags_, ready_, used_;
+    std::vector<Way> way_;
 };
 
 }  // namespace rl

@@ -234,13 +234,16 @@ struct RteUnit::Impl {
     // ---- thread scheduling ----
     void fetchNode(uint32_t th) {
         Packet& p = packetOf(th);
-        uint64_t ready = readL1(nodeL1, st.nodeL1, false, accel.nodeAddress(p.cur.node), accel.nodeSize);
+        const uint32_t addr = accel.nodeAddress(p.cur.node);
+        __builtin_prefetch(img + addr);  // host-side: the functional step reads it when the pipeline retires
+        uint64_t ready = readL1(nodeL1, st.nodeL1, false, addr, accel.nodeSize);
         travReady.push(ready, now, seq++, th);
     }
     void fetchTriangle(uint32_t th, uint64_t notBefore) {
         Packet& p = packetOf(th);
         uint32_t addr = p.instanceOp ? accel.instAddress(p.triFirst) : accel.triAddress(p.triFirst + p.triIssued);
         uint32_t bytes = p.instanceOp ? kRteInstanceSize : kRteTriSize;
+        __builtin_prefetch(img + addr), __builtin_prefetch(img + addr + bytes - 1);
         uint64_t ready = readL1(vertexL1, st.vertexL1, true, addr, bytes);
         geomReady.push(std::max(ready, notBefore), now, seq++, th);
     }
