@@ -19,6 +19,7 @@
 #include "rte/rte_traverse.h"
 #include "rte/rte_two_level.h"
 #include "scene/scene_loader.h"
+#include "two_level_scene.h"
 
 namespace rl {
 namespace {
@@ -398,54 +399,13 @@ TEST(RteTraverse, HitConvention) {
 // ---- Two-level hierarchy ----
 
 // Rotation about a unit axis (Rodrigues), then per-axis scale, then translation.
-Mat4 affine(Vec3 axis, float angle, Vec3 scale, Vec3 move) {
-    axis = normalize(axis);
-    float c = cosf(angle), s = sinf(angle), k = 1.f - c;
-    float r[3][3] = {{c + axis.x * axis.x * k, axis.x * axis.y * k - axis.z * s, axis.x * axis.z * k + axis.y * s},
-                     {axis.y * axis.x * k + axis.z * s, c + axis.y * axis.y * k, axis.y * axis.z * k - axis.x * s},
-                     {axis.z * axis.x * k - axis.y * s, axis.z * axis.y * k + axis.x * s, c + axis.z * axis.z * k}};
-    Mat4 m;
-    for (int i = 0; i < 3; ++i) {
-        for (int j = 0; j < 3; ++j) m.m[i][j] = r[i][j] * scale[j];
-        m.m[i][3] = move[i];
-    }
-    return m;
-}
-
 // Two meshes instanced 24 times (one instance mirrored) around world triangles,
 // against Embree over the same scene flattened to world space.
 TEST(RteTwoLevel, AgreesWithFlattenedScene) {
-    auto world = loadFile("cornell-box-mcguire/CornellBox-Original.obj");
-    auto cornell = loadFile("cornell-box-mcguire/CornellBox-Original.obj");
-    auto sphere = loadFile("cornell-box-mcguire/CornellBox-Sphere.obj");
-    SceneView wv = world->view(), mv[2] = {cornell->view(), sphere->view()};
-    std::vector<RteMesh> meshes;
-    for (const SceneView& m : mv) meshes.push_back({m.positions, m.indices, m.numTriangles});
-
-    std::vector<Vec3> pos(3 * size_t(wv.numTriangles));  // world triangles unshared, ids 0..n-1
-    std::vector<uint32_t> idx;
-    for (uint32_t i = 0; i < 3 * wv.numTriangles; ++i) pos[i] = wv.positions[wv.indices[i]], idx.push_back(i);
-    std::vector<RteInstance> instances;
-    std::mt19937 rng(5);
-    std::uniform_real_distribution<float> u(-1.f, 1.f), sc(0.3f, 1.2f);
-    for (int i = 0; i < 24; ++i) {
-        RteInstance inst;
-        inst.mesh = uint32_t(i % 2);
-        Vec3 scale(sc(rng), sc(rng), sc(rng));
-        if (i == 5) scale.x = -scale.x;  // mirrored: ng must follow the world-space winding
-        inst.toWorld = affine({u(rng), u(rng), u(rng)}, 3.f * u(rng), scale, Vec3(u(rng), u(rng), u(rng)) * 6.f);
-        inst.firstId = uint32_t(idx.size() / 3);
-        const SceneView& m = mv[inst.mesh];
-        for (uint32_t k = 0; k < 3 * m.numTriangles; ++k) {
-            idx.push_back(uint32_t(pos.size()));
-            pos.push_back(inst.toWorld.transformPoint(m.positions[m.indices[k]]));
-        }
-        instances.push_back(inst);
-    }
-    SceneView flat;
-    flat.positions = pos.data(), flat.indices = idx.data(), flat.numTriangles = uint32_t(idx.size() / 3);
-    flat.boundsMin = Vec3(kInfinity), flat.boundsMax = Vec3(-kInfinity);
-    for (const Vec3& p : pos) flat.boundsMin = vmin(flat.boundsMin, p), flat.boundsMax = vmax(flat.boundsMax, p);
+    TwoLevelTestScene scene;
+    const SceneView& wv = scene.wv;
+    const SceneView* mv = scene.mv;
+    const SceneView& flat = scene.flat;
     EmbreeScene embree(flat);
     std::vector<Ray> rays = randomRays(flat, 50000, 11);
     Agreement all;
@@ -454,7 +414,7 @@ TEST(RteTwoLevel, AgreesWithFlattenedScene) {
             SCOPED_TRACE(std::string(rteAccelName(kind)) + " treelets " + std::to_string(budget));
             RteBuildOptions o;
             o.treeletBytes = budget;
-            RteAccel a = buildRteTwoLevel(wv, meshes, instances, kind, o);
+            RteAccel a = scene.build(kind, o);
             EXPECT_EQ(a.numInstances, 24u);
             EXPECT_EQ(a.numTriangles, wv.numTriangles + mv[0].numTriangles + mv[1].numTriangles);
             Agreement g = compare(flat, embree.tracer(), a, rays);

@@ -16,6 +16,7 @@
 #include "rte/rte_traverse.h"
 #include "rte/rte_unit.h"
 #include "scene/scene_loader.h"
+#include "two_level_scene.h"
 
 namespace rl {
 namespace {
@@ -138,6 +139,37 @@ TEST(RteUnit, EveryRayMatchesTheReferenceTraversal) {
                     EXPECT_EQ(run.stats.queueSwitches + run.stats.treeletCrossings, 0u) << what;
                 }
             }
+}
+
+// The geometry unit's second operation: rays transformed into bottom trees.
+TEST(RteUnit, TwoLevelHierarchyMatchesTheReferenceTraversal) {
+    TwoLevelTestScene scene;
+    std::vector<Ray> rays = testRays(scene.flat, 3000, 21);
+    for (RteAccelKind kind : {RteAccelKind::BKd, RteAccelKind::NodeBvh, RteAccelKind::ChildBvh})
+        for (bool treelets : {false, true}) {
+            RteConfig c = config(treelets, true);
+            c.treeletBytes = 2048;
+            RteBuildOptions o;
+            o.treeletBytes = treelets ? c.treeletBytes : 0;
+            RteAccel a = scene.build(kind, o);
+            ASSERT_EQ(a.numInstances, 24u);
+            SimRun run = simulate(a, c, rays);
+            std::string what = std::string("two-level ") + rteAccelName(kind) + (treelets ? " treelets" : "");
+            expectSameHits(a, rays, run, what);
+            // Some hits are in bottom trees (ids past the world triangles), and their normals are the reference's.
+            uint64_t bottomHits = 0;
+            for (size_t i = 0; i < rays.size(); ++i) {
+                const Hit& h = run.results[i].hit;
+                if (!h.valid() || h.prim < scene.wv.numTriangles) continue;
+                ++bottomHits;
+                Hit ref;
+                rteIntersect(a.bytes.data(), a.bytes.size(), rays[i], ref);
+                if (ref.prim == h.prim) {
+                    EXPECT_GT(dot(normalize(ref.ng), normalize(h.ng)), 0.9999f) << what;
+                }
+            }
+            EXPECT_GT(bottomHits, rays.size() / 20) << what;
+        }
 }
 
 TEST(RteUnit, AdvanceEqualsTickingEveryCycle) {
