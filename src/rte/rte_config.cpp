@@ -90,7 +90,11 @@ void loadRteConfig(const std::string& path, RteConfig& c) {
 #undef RL_FIELD
         else throw std::invalid_argument(path + ": unknown key \"" + key + "\"");
     }
-    validateRteConfig(c);
+    try {
+        validateRteConfig(c);
+    } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument(path + ": " + e.what());
+    }
 }
 
 void validateRteConfig(const RteConfig& c) {
