@@ -13,6 +13,7 @@
 #include "core/image.h"
 #include "gpu/gpu_renderer.h"
 #include "gpu/mapping_pt.h"
+#include "gpu/mapping_streaming_bpt.h"
 #include "render/mapping/mapping_json.h"
 #include "render/renderer.h"
 #include "scene/scene.h"
@@ -78,7 +79,15 @@ int run(const Options& o) {
     // The options first, then the device (a machine without a GPU says so before any loading:
     // GpuUnavailable, exit code 3), then the scene.
     if (o.spp == 0) throw std::invalid_argument("--spp must be at least 1");
-    if (!o.mapping.empty()) rl::validateMapping("pt", o.mapping, o.kernels);
+    // The CUDA back end runs the PT mappings and streaming-bpt / multi-bpt (the other bidirectional
+    // mappings' kernels compile for sm_90 but have no device driver yet).
+    const bool bptMapping = o.mapping == "streaming-bpt" || o.mapping == "multi-bpt";
+    for (const rl::MappingInfo& m : rl::mappingCatalog())
+        if (o.mapping == m.name && std::string(m.algorithm) != "pt" && !bptMapping)
+            throw std::invalid_argument("mapping '" + o.mapping + "' (--algo " + m.algorithm +
+                                        ") has no CUDA driver yet: run it with `raylab render --algo " +
+                                        m.algorithm + " --mapping " + o.mapping + "`");
+    if (!o.mapping.empty()) rl::validateMapping(bptMapping ? "bpt" : "pt", o.mapping, o.kernels);
     rl::RenderSettings st;
     st.maxDepth = o.maxDepth;
     st.seed = o.seed;
@@ -110,12 +119,20 @@ int run(const Options& o) {
         mc.kernels = o.kernels;
         mc.pathsPerFrame = o.pathsPerFrame;
         mc.poolSize = o.poolSize;
-        rl::GpuMappingResult m = rl::renderPtMappingGpu(scene, params, mc, o.spp);
+        rl::GpuMappingResult m;
+        if (bptMapping) {
+            rl::RenderSettings bst = st;
+            bst.algorithm = "bpt";
+            bst.mapping = mc;
+            m = rl::renderStreamingBptMappingGpu(scene, bst, o.spp);
+        } else {
+            m = rl::renderPtMappingGpu(scene, params, mc, o.spp);
+        }
         rl::saveImage(m.image, o.output);
         std::string png = replaceExtension(o.output, ".png");
         if (png != o.output) rl::saveImage(m.image, png);
         std::printf(
-            "%s: pt mapping %s %dx%d, %u spp in %u frames, %.3f ms/frame, %.1f Mrays/s (%llu rays + %llu shadow rays, "
+            "%s: mapping %s %dx%d, %u spp in %u frames, %.3f ms/frame, %.1f Mrays/s (%llu rays + %llu shadow rays, "
             "%llu NaN/Inf dropped; BVH build %.0f ms, upload %.1f ms) on %s -> %s\n",
             o.scene.c_str(), o.mapping.c_str(), m.image.width, m.image.height, o.spp, m.frames, m.msPerFrame,
             m.raysPerSecond * 1e-6, (unsigned long long)m.rays, (unsigned long long)m.shadowRays,
@@ -182,7 +199,8 @@ int main(int argc, char** argv) {
     app.add_option("--compare", o.compare,
                    "Print the RMSE and the fraction of differing pixels against this (CPU) image");
     app.add_option("--mapping", o.mapping,
-                   "PT mapping: naive-mk, naive-sk, regeneration-mk, regeneration-sk, streaming-mk (docs/mappings.md)");
+                   "Mapping: naive-mk, naive-sk, regeneration-mk, regeneration-sk, streaming-mk (pt); streaming-bpt, "
+                   "multi-bpt (bpt; --spp = BPT iterations) (docs/mappings.md)");
     app.add_option("--kernels", o.kernels,
                    "Kernels per step of regeneration-mk / streaming-mk: 1, 2, 3 (4: streaming-mk)");
     app.add_option("--paths-per-frame", o.pathsPerFrame, "Paths per frame of a mapping (default: one per pixel)");

@@ -5,6 +5,7 @@
 
 #include "core/parallel.h"
 #include "render/bidir/bidir_renderer.h"
+#include "render/mapping/streaming_bpt_renderer.h"
 
 namespace rl {
 
@@ -20,6 +21,7 @@ Image resolveAccum(const std::vector<double>& accum, int width, int height, uint
 }  // namespace
 
 RenderResult renderBidirProgressive(const Scene& scene, const RenderSettings& st, const ProgressCallback& progress) {
+    if (isStreamingBptMapping(st.mapping.name)) return renderStreamingBptMapping(scene, st, progress);
     ThreadLimit limit(st.threads);
     BidirRenderer renderer(scene, st);
     const int width = renderer.width(), height = renderer.height();

@@ -23,8 +23,8 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 constexpr uint32_t kChunk = 1024;
-constexpr uint32_t kPreparationPaths = 10000;            // thesis Algorithm LVC-BPT
-constexpr uint32_t kPreparationIteration = 0xfffffff0u;  // a key no rendering iteration uses
+constexpr uint32_t kPreparationPaths = kLvcPreparationPaths;  // thesis Algorithm LVC-BPT
+constexpr uint32_t kPreparationIteration = kLvcPreparationIteration;
 
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
@@ -39,6 +39,8 @@ BidirMode modeOf(const std::string& a) {
     throw std::invalid_argument("not a bidirectional algorithm: '" + a + "'");
 }
 
+}  // namespace
+
 PhotonGridType photonGridType(const std::string& g) {
     if (g == "full") return PhotonGridType::Full;
     if (g == "stochastic-rectified") return PhotonGridType::StochasticRectified;
@@ -46,6 +48,8 @@ PhotonGridType photonGridType(const std::string& g) {
     if (g == "kdtree") return PhotonGridType::KdTree;
     throw std::invalid_argument("--photon-grid must be full, stochastic-rectified, stochastic-original or kdtree");
 }
+
+namespace {
 
 struct ChunkOutput {
     std::vector<LightVertex> vertices;
@@ -58,6 +62,57 @@ struct ChunkOutput {
 
 bool isBidirAlgorithm(const std::string& a) {
     return a == "lt" || a == "bpt" || a == "lvc-bpt" || a == "ppm" || a == "sppm" || a == "pbpm" || a == "vcm";
+}
+
+VcmParams bidirBaseParams(const SceneView& v, const RenderSettings& st, uint32_t maxDepth) {
+    VcmParams base;
+    base.mode = modeOf(st.algorithm);
+    base.heuristic = st.heuristic;
+    base.maxDepth = maxDepth;
+    base.seed = st.seed;
+    base.numLightPaths = float(v.camera.width) * float(v.camera.height);
+    base.pixelsPerUnitArea = base.numLightPaths / v.camera.imagePlaneArea();
+    switch (base.mode) {
+        case BidirMode::LightTrace:
+            base.useVC = false;
+            base.useVM = false;
+            break;
+        case BidirMode::Bpt:
+            base.useVC = true;
+            base.useVM = false;
+            break;
+        case BidirMode::LvcBpt:
+            base.useVC = true;
+            base.useVM = false;
+            base.lvc = true;
+            break;
+        case BidirMode::Ppm:
+        case BidirMode::Sppm:
+        case BidirMode::Pbpm:
+            base.useVC = false;
+            base.useVM = true;
+            break;
+        case BidirMode::Vcm:
+            base.useVC = true;
+            base.useVM = st.vcmMerging;
+            base.lvc = true;
+            break;
+    }
+    return base;
+}
+
+VcmParams bidirIterationParams(const VcmParams& base, float baseRadius, float alpha, uint32_t it) {
+    VcmParams p = base;
+    // Knaus-Zwicker's global radius schedule r_i = r_0 / (i + 1)^((1 - alpha) / 2).
+    p.radius = std::max(1e-7f, baseRadius / std::pow(float(it) + 1.f, 0.5f * (1.f - alpha)));
+    p.radiusSqr = p.radius * p.radius;
+    float etaVcm = kPi * p.radiusSqr * p.numLightPaths;  // report eq. 20
+    p.vmNormalization = 1.f / etaVcm;
+    p.misVmWeightFactor = p.useVM && p.useVC ? p.mis(etaVcm) : 0.f;
+    p.misVcWeightFactor = p.useVM && p.useVC ? p.mis(1.f / etaVcm) : 0.f;
+    // Pure merging algorithms weight only among merges: SmallVCM's BPM keeps the connection factor at 0.
+    if (p.mode == BidirMode::Pbpm) p.misVcWeightFactor = 0.f;
+    return p;
 }
 
 struct BidirRenderer::Impl {
@@ -89,38 +144,7 @@ struct BidirImpl : BidirRenderer::Impl {
     BidirImpl(const SceneView& v, const Tracer& t, const RenderSettings& st, uint32_t maxDepth) : view(v), tracer(t) {
         width = v.camera.width;
         height = v.camera.height;
-        base.mode = modeOf(st.algorithm);
-        base.heuristic = st.heuristic;
-        base.maxDepth = maxDepth;
-        base.seed = st.seed;
-        base.numLightPaths = float(width) * float(height);
-        base.pixelsPerUnitArea = base.numLightPaths / v.camera.imagePlaneArea();
-        switch (base.mode) {
-            case BidirMode::LightTrace:
-                base.useVC = false;
-                base.useVM = false;
-                break;
-            case BidirMode::Bpt:
-                base.useVC = true;
-                base.useVM = false;
-                break;
-            case BidirMode::LvcBpt:
-                base.useVC = true;
-                base.useVM = false;
-                base.lvc = true;
-                break;
-            case BidirMode::Ppm:
-            case BidirMode::Sppm:
-            case BidirMode::Pbpm:
-                base.useVC = false;
-                base.useVM = true;
-                break;
-            case BidirMode::Vcm:
-                base.useVC = true;
-                base.useVM = st.vcmMerging;
-                base.lvc = true;
-                break;
-        }
+        base = bidirBaseParams(v, st, maxDepth);
         gridType = photonGridType(st.photonGrid);
         queryMode = st.photonQuery == "naive" ? PhotonQueryMode::Naive : PhotonQueryMode::While;
         baseRadius = st.radius * v.sceneRadius;
@@ -146,19 +170,7 @@ struct BidirImpl : BidirRenderer::Impl {
         base.lvcConnections = std::max(1u, uint32_t(std::ceil(averageLength)));
     }
 
-    VcmParams iterationParams(uint32_t it) const {
-        VcmParams p = base;
-        // Knaus-Zwicker's global radius schedule r_i = r_0 / (i + 1)^((1 - alpha) / 2).
-        p.radius = std::max(1e-7f, baseRadius / std::pow(float(it) + 1.f, 0.5f * (1.f - alpha)));
-        p.radiusSqr = p.radius * p.radius;
-        float etaVcm = kPi * p.radiusSqr * p.numLightPaths;  // report eq. 20
-        p.vmNormalization = 1.f / etaVcm;
-        p.misVmWeightFactor = p.useVM && p.useVC ? p.mis(etaVcm) : 0.f;
-        p.misVcWeightFactor = p.useVM && p.useVC ? p.mis(1.f / etaVcm) : 0.f;
-        // Pure merging algorithms weight only among merges: SmallVCM's BPM keeps the connection factor at 0.
-        if (p.mode == BidirMode::Pbpm) p.misVcWeightFactor = 0.f;
-        return p;
-    }
+    VcmParams iterationParams(uint32_t it) const { return bidirIterationParams(base, baseRadius, alpha, it); }
 
     BidirIterationStats iterate(uint32_t it, std::vector<float>& frame) override {
         BidirIterationStats is;

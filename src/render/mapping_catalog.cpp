@@ -13,6 +13,16 @@ const std::vector<MappingInfo>& mappingCatalog() {
         {"regeneration-mk", "pt", "RegenerationPTmk"},
         {"regeneration-sk", "pt", "RegenerationPTsk"},
         {"streaming-mk", "pt", "StreamingPTmk"},
+        {"naive-bpt", "bpt", "NaiveBPT"},
+        {"streaming-bpt", "bpt", "StreamingBPT"},
+        {"multi-bpt", "bpt", "MultiBPT"},
+        {"lvc-bpt-sk", "lvc-bpt", "LVC-BPTsk"},
+        {"lvc-bpt-mk", "lvc-bpt", "LVC-BPTmk"},
+        {"ppm", "ppm", "PPM (single kernel)"},
+        {"sppm", "sppm", "SPPM (single kernel)"},
+        {"pbpm", "pbpm", "PBPM (single kernel)"},
+        {"vcm-sk", "vcm", "VCMsk"},
+        {"vcm-mk", "vcm", "VCMmk"},
     };
     return c;
 }
@@ -78,7 +88,7 @@ static std::string bytes(double b) {
 std::string formatMappingStats(const MappingStats& s) {
     std::string o;
     char line[256];
-    const bool pooled = s.mapping.rfind("naive", 0) != 0;  // the naive mappings have one lane per path
+    const bool pooled = s.mapping.rfind("naive", 0) != 0 || s.mapping == "naive-bpt";  // naive PT: a lane per path
     std::snprintf(line, sizeof line, "mapping %s (%u kernel%s), %llu paths/frame, %llu lanes, %llu frames\n",
                   s.mapping.c_str(), s.kernelCount, s.kernelCount == 1 ? "" : "s", (unsigned long long)s.pathsPerFrame,
                   (unsigned long long)(pooled ? s.poolSize : s.pathsPerFrame), (unsigned long long)s.frames);
@@ -109,6 +119,19 @@ std::string formatMappingStats(const MappingStats& s) {
         }
         if (s.liveAfterStep.size() > 12) q += " ...";
         o += q + "\n";
+    }
+    if (!s.connectionStages.empty()) {  // streaming-bpt's 60 % rule
+        double lo = 1.0;
+        size_t drains = 0;
+        for (const auto& c : s.connectionStages) {
+            if (c.second)
+                ++drains;
+            else if (c.first < lo)
+                lo = c.first;
+        }
+        std::snprintf(line, sizeof line, "  connection stages: %zu (%zu draining), min terminated fraction %.1f%%\n",
+                      s.connectionStages.size(), drains, 100 * lo);
+        o += line;
     }
     o += "  memory:";
     for (const auto& m : s.memory) o += " " + m.first + " " + bytes(double(m.second)) + ";";

@@ -8,6 +8,7 @@
 #include "accel/bvh_builder.h"
 #include "accel/embree_tracer.h"
 #include "core/parallel.h"
+#include "render/mapping/cpu_backend.h"
 #include "render/mapping/pt_driver.h"
 #include "render/mapping/pt_mapping_renderer.h"
 
@@ -15,45 +16,7 @@ namespace rl {
 
 namespace {
 
-class CpuBackend {
- public:
-    uint32_t* allocWords(size_t n, const char* what, uint32_t fill) {
-        words_.push_back(std::make_unique<std::vector<uint32_t>>(n, fill));
-        memory.push_back({what, uint64_t(n) * 4});
-        return words_.back()->data();
-    }
-    float* allocFloats(size_t n, const char* what) {
-        floats_.push_back(std::make_unique<std::vector<float>>(n, 0.f));
-        memory.push_back({what, uint64_t(n) * 4});
-        return floats_.back()->data();
-    }
-    LaunchRecord* allocRecords(size_t n) {
-        records_.assign(n, LaunchRecord{});
-        return records_.data();
-    }
-    template <class K, class Tracer>
-    void launch(const K& k, uint32_t lanes, const Tracer& tracer) {
-        const int64_t warps = (int64_t(lanes) + kWarpSize - 1) / kWarpSize;
-        parallelFor(
-            warps,
-            [&](int64_t wi) {
-                CpuWarp w{uint32_t(wi) * kWarpSize, lanes};
-                k.run(w, tracer);
-            },
-            1);
-    }
-    // A launch has returned before these run (parallelFor joins), so plain accesses see every atomic.
-    uint32_t read(const uint32_t* c) const { return *c; }
-    void write(uint32_t* c, uint32_t v) const { *c = v; }
-
-    const std::vector<LaunchRecord>& records() const { return records_; }
-    std::vector<std::pair<std::string, uint64_t>> memory;
-
- private:
-    std::vector<std::unique_ptr<std::vector<uint32_t>>> words_;
-    std::vector<std::unique_ptr<std::vector<float>>> floats_;
-    std::vector<LaunchRecord> records_;
-};
+using CpuBackend = CpuMappingBackend;
 
 using Clock = std::chrono::steady_clock;
 

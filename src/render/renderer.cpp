@@ -10,7 +10,9 @@
 #include "accel/embree_tracer.h"
 #include "core/parallel.h"
 #include "render/bidir/bidir_renderer.h"
+#include "render/mapping/bidir_mapping_renderer.h"
 #include "render/mapping/pt_mapping_renderer.h"
+#include "render/mapping/streaming_bpt_renderer.h"
 
 namespace rl {
 
@@ -129,6 +131,8 @@ RenderResult renderProgressive(const Scene& scene, const RenderSettings& st, con
                                     std::to_string(view.camera.width) + "x" + std::to_string(view.camera.height));
     if (!st.mapping.name.empty()) {
         validateMapping(st.algorithm, st.mapping.name, st.mapping.kernels);
+        if (isBidirMapping(st.mapping.name)) return renderBidirMapping(scene, st, progress);
+        if (isStreamingBptMapping(st.mapping.name)) return renderStreamingBptMapping(scene, st, progress);
         return renderPtMapping(scene, st, progress);
     }
     if (isBidirAlgorithm(st.algorithm)) return renderBidirProgressive(scene, st, progress);

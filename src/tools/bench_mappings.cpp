@@ -2,8 +2,12 @@
 // the algorithm (thesis 4.3.4, Table 4.1 and Figure 4.3) as a ratio to a
 // baseline mapping measured in the same run, for several paths-per-frame
 // sizes; each figure the median of repeated time-limited renders.
+// `--algo bpt|pm|vcm`: time to a fixed RMSE against a long reference render
+// (thesis Tables 4.3 and 4.7), as the baseline's time over the mapping's.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <limits>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -24,7 +28,9 @@ struct MappingBenchArgs {
     int threads = 0;
     std::vector<uint64_t> pathsPerFrame = {1 << 16, 1 << 18, 1 << 20};
     uint32_t poolSize = 0;
-    std::string baseline = "naive-mk";
+    std::string baseline;  // default: naive-mk (pt), the first mapping of the group otherwise
+    double refSeconds = 0.0;  // bpt / pm / vcm: the reference render (0: 10 x seconds)
+    bool pathsPerFrameGiven = false;
     std::string accel = "bvh";
     std::string json;
 };
@@ -51,8 +57,11 @@ RenderSettings benchSettings(const MappingBenchArgs& a, int repeat) {
     return st;
 }
 
+void runTimeToRmseBench(const MappingBenchArgs& a);
+
 void runMappingBench(const MappingBenchArgs& a) {
     warningsQuiet() = true;
+    if (a.algorithm != "pt") return runTimeToRmseBench(a);
     SceneArgs sa = a.scene;
     if (sa.size.empty()) sa.size = "640x360";
     Scene scene;
@@ -69,7 +78,9 @@ void runMappingBench(const MappingBenchArgs& a) {
             configs.push_back({name, 0});
     }
     if (configs.empty()) throw std::invalid_argument("no mappings of --algo " + a.algorithm);
-    auto base = std::find_if(configs.begin(), configs.end(), [&](const Config& c) { return c.mapping == a.baseline; });
+    const std::string baselineName = a.baseline.empty() ? "naive-mk" : a.baseline;
+    auto base =
+        std::find_if(configs.begin(), configs.end(), [&](const Config& c) { return c.mapping == baselineName; });
     if (base == configs.end()) throw std::invalid_argument("baseline mapping '" + a.baseline + "' not of this algo");
     std::rotate(configs.begin(), base, base + 1);  // the baseline first
 
@@ -113,7 +124,7 @@ void runMappingBench(const MappingBenchArgs& a) {
                            {"paths_per_frame", a.pathsPerFrame[i]},
                            {"rays_per_second", m},
                            {"ratio_to_baseline", ratio},
-                           {"baseline", a.baseline},
+                           {"baseline", baselineName},
                            {"extend_lane_utilization", utilization},
                            {"memory_bytes", memory},
                            {"repeats", rates}});
@@ -129,7 +140,127 @@ void runMappingBench(const MappingBenchArgs& a) {
     out.push_back({{"mapping", "none"}, {"rays_per_second", ref}, {"repeats", refRates}});
     std::printf("%-20s %8.2f Mrays/s (the renderer without a mapping)\n", "reference", ref * 1e-6);
     std::printf("ratio: to %s at the same paths per frame; u: lane utilization of the extend kernel\n",
-                a.baseline.c_str());
+                baselineName.c_str());
+    if (!a.json.empty()) {
+        std::ofstream f(a.json);
+        if (!f) throw std::runtime_error("cannot write " + a.json);
+        f << out.dump(2) << "\n";
+    }
+}
+
+// The mappings compared by --algo bpt (with lvc-bpt: thesis Table 4.3), pm (ppm, sppm, pbpm) or vcm (Table 4.7).
+std::vector<MappingInfo> groupMappings(const std::string& g) {
+    std::vector<MappingInfo> r;
+    for (const MappingInfo& m : mappingCatalog()) {
+        const std::string al = m.algorithm;
+        if ((g == "bpt" && (al == "bpt" || al == "lvc-bpt")) ||
+            (g == "pm" && (al == "ppm" || al == "sppm" || al == "pbpm")) || (g == "vcm" && al == "vcm"))
+            r.push_back(m);
+    }
+    if (r.empty()) throw std::invalid_argument("--algo must be pt, bpt, pm or vcm");
+    return r;
+}
+
+// Seconds until an RMSE curve first reaches `target` (log-linear between its points); infinity if never.
+double timeToRmse(const std::vector<ConvergencePoint>& c, double target) {
+    for (size_t i = 0; i < c.size(); ++i) {
+        if (c[i].rmse > target) continue;
+        if (i == 0) return c[0].seconds;
+        const double la = std::log(c[i - 1].rmse), lb = std::log(c[i].rmse), lt = std::log(target);
+        const double f = la > lb ? (la - lt) / (la - lb) : 1.0;
+        return c[i - 1].seconds + f * (c[i].seconds - c[i - 1].seconds);
+    }
+    return std::numeric_limits<double>::infinity();
+}
+
+// The camera-side kernel whose lane utilization is printed.
+double cameraUtilization(const MappingStats& m) {
+    for (const char* name : {"bpt:camera", "camera", "extend"})
+        for (const KernelStats& k : m.kernels)
+            if (k.name == name) return KernelStats::utilization(k.total);
+    for (const KernelStats& k : m.kernels)
+        if (k.name.find("extend") != std::string::npos) return KernelStats::utilization(k.total);
+    return 0.0;
+}
+
+// Time to the RMSE that the baseline reaches in --seconds (the median of its repeats), against a reference
+// rendered for --ref-seconds in the same run (bpt for --algo bpt, vcm otherwise, another seed).
+void runTimeToRmseBench(const MappingBenchArgs& a) {
+    std::vector<MappingInfo> maps = groupMappings(a.algorithm);
+    const std::string baselineName = a.baseline.empty() ? maps.front().name : a.baseline;
+    auto base = std::find_if(maps.begin(), maps.end(), [&](const MappingInfo& m) { return m.name == baselineName; });
+    if (base == maps.end()) throw std::invalid_argument("baseline mapping '" + baselineName + "' not of this group");
+    std::rotate(maps.begin(), base, base + 1);
+    SceneArgs sa = a.scene;
+    if (sa.size.empty()) sa.size = "640x360";
+    Scene scene;
+    loadSceneForCommand(sa, scene, /*defaultSunIfUnlit=*/true);
+    const double aspect = double(scene.camera.width) / scene.camera.height;
+    std::vector<uint64_t> sizes = a.pathsPerFrame;
+    if (!a.pathsPerFrameGiven) sizes = {uint64_t(scene.camera.width) * uint64_t(scene.camera.height)};
+    const std::string refAlgo = a.algorithm == "bpt" ? "bpt" : "vcm";
+    const double refSeconds = a.refSeconds > 0 ? a.refSeconds : 10 * a.seconds;
+    std::printf("raylab bench mappings %s --algo %s: time to the RMSE %s reaches in %.2g s (median of %d), "
+                "reference %s %.3g s, %s, %d threads\n",
+                a.scene.spec.c_str(), a.algorithm.c_str(), baselineName.c_str(), a.seconds, a.repeats,
+                refAlgo.c_str(), refSeconds, a.accel.c_str(), a.threads);
+    nlohmann::json out = nlohmann::json::array();
+    for (uint64_t n : sizes) {
+        Scene sc = scene;
+        sc.camera.height = std::max(1, int(std::lround(std::sqrt(double(n) / aspect))));
+        sc.camera.width = std::max(1, int(std::lround(double(n) / sc.camera.height)));
+        RenderSettings rs = benchSettings(a, 1000);
+        rs.algorithm = refAlgo;
+        rs.timeLimit = refSeconds;
+        const Image reference = renderProgressive(sc, rs).image;
+        std::printf("%dx%d (%llu paths per frame):\n", sc.camera.width, sc.camera.height,
+                    (unsigned long long)(uint64_t(sc.camera.width) * sc.camera.height));
+        double target = 0.0, baseTime = 0.0;
+        for (const MappingInfo& m : maps) {
+            const bool isBase = &m == &maps.front();
+            std::vector<RenderResult> runs;
+            try {
+                for (int rep = 0; rep < a.repeats; ++rep) {
+                    RenderSettings st = benchSettings(a, rep);
+                    st.algorithm = m.algorithm;
+                    st.mapping.name = m.name;
+                    st.mapping.poolSize = a.poolSize;
+                    st.reference = &reference;
+                    st.timeLimit = isBase ? a.seconds : 3 * a.seconds;  // others: until 3 x the baseline's time
+                    runs.push_back(renderProgressive(sc, st));
+                }
+            } catch (const std::exception& e) {
+                if (isBase) throw;
+                std::printf("  %-14s %-8s failed: %s\n", m.name, m.algorithm, e.what());
+                continue;
+            }
+            if (isBase) {
+                std::vector<double> finals;
+                for (const RenderResult& r : runs) finals.push_back(r.stats.curve.back().rmse);
+                target = median(finals);
+            }
+            std::vector<double> times;
+            for (const RenderResult& r : runs) times.push_back(timeToRmse(r.stats.curve, target));
+            const double t = median(times);
+            if (isBase) baseTime = t;
+            const double ratio = std::isfinite(t) && t > 0 ? baseTime / t : 0.0;
+            const double u = cameraUtilization(runs.front().stats.mapping);
+            std::printf("  %-14s %-8s %8.3f s  (%4.2fx)  camera-side lane utilization %3.0f%%  %7.1f MiB\n", m.name,
+                        m.algorithm, t, ratio, 100 * u, double(runs.front().stats.mapping.memoryBytes) / (1 << 20));
+            std::fflush(stdout);
+            out.push_back({{"mapping", m.name},
+                           {"algorithm", m.algorithm},
+                           {"paths_per_frame", uint64_t(sc.camera.width) * sc.camera.height},
+                           {"target_rmse", target},
+                           {"seconds_to_target", std::isfinite(t) ? t : -1.0},
+                           {"speedup_to_baseline", ratio},
+                           {"baseline", baselineName},
+                           {"camera_lane_utilization", u},
+                           {"memory_bytes", runs.front().stats.mapping.memoryBytes},
+                           {"repeats", times}});
+        }
+    }
+    std::printf("speedup: the baseline's time to the target over the mapping's (infinite time: not reached in 3 x)\n");
     if (!a.json.empty()) {
         std::ofstream f(a.json);
         if (!f) throw std::runtime_error("cannot write " + a.json);
@@ -143,13 +274,16 @@ void addMappingBenchCommand(CLI::App* bench) {
     static MappingBenchArgs args;
     CLI::App* c = bench->add_subcommand("mappings", "Rays/s of every wide-SIMD mapping relative to a baseline");
     c->add_option("scene", args.scene.spec, "Scene file or built-in name")->required();
-    c->add_option("--algo", args.algorithm, "Algorithm whose mappings are compared (pt)");
+    c->add_option("--algo", args.algorithm, "Mappings compared: pt, bpt (with lvc-bpt), pm (ppm, sppm, pbpm) or vcm");
     c->add_option("--seconds", args.seconds, "Seconds per render");
     c->add_option("--repeats", args.repeats, "Renders per figure; the median is reported");
     c->add_option("--threads", args.threads, "Threads (0: all cores)");
-    c->add_option("--paths-per-frame", args.pathsPerFrame, "Frame sizes (paths)");
+    c->add_option("--paths-per-frame", args.pathsPerFrame,
+                  "Frame sizes (paths; bpt / pm / vcm: image sizes, a frame being one iteration)")
+        ->each([](const std::string&) { args.pathsPerFrameGiven = true; });
+    c->add_option("--ref-seconds", args.refSeconds, "bpt / pm / vcm: seconds of the reference render (0: 10 x --seconds)");
     c->add_option("--pool-size", args.poolSize, "Persistent lanes of regeneration/streaming (0: default)");
-    c->add_option("--baseline", args.baseline, "Mapping the ratios refer to");
+    c->add_option("--baseline", args.baseline, "Mapping the ratios refer to (naive-mk; else the group's first)");
     c->add_option("--accel", args.accel, "Ray caster: bvh (raylab's own, as on the GPU) or embree");
     c->add_option("--json", args.json, "Write the results as JSON");
     addSceneOptions(c, args.scene);  // --size defaults to 640x360 here

@@ -163,7 +163,9 @@ void addRenderCommand(CLI::App& app, RenderOptions& o) {
                     "Photon search: full, stochastic-rectified, stochastic-original, kdtree");
     cmd->add_option("--photon-query", o.photonQuery, "Photon query: naive or while");
     cmd->add_option("--mapping", o.mapping,
-                    "Wide-SIMD mapping (pt: naive-mk, naive-sk, regeneration-mk, regeneration-sk, streaming-mk)");
+                    "Wide-SIMD mapping (docs/mappings.md). pt: naive-mk, naive-sk, regeneration-mk, regeneration-sk, "
+                    "streaming-mk; bpt: naive-bpt, streaming-bpt, multi-bpt; lvc-bpt: lvc-bpt-sk, lvc-bpt-mk; "
+                    "ppm, sppm, pbpm: the algorithm's name; vcm: vcm-sk, vcm-mk");
     cmd->add_option("--kernels", o.kernels,
                     "Kernels per step of regeneration-mk / streaming-mk: 1, 2, 3 (4: streaming-mk)");
     cmd->add_option("--paths-per-frame", o.pathsPerFrame, "Paths per frame of a mapping (default: one per pixel)");

@@ -14,6 +14,17 @@ namespace rl {
 
 bool isBidirAlgorithm(const std::string& name);
 
+// Pieces of the reference shared with its mappings (render/mapping/bidir_*.h), so they compute the same estimator:
+// the parameters before and in iteration `it` (radius r_i = baseRadius / (it + 1)^((1 - alpha) / 2)),
+// the photon grid named by --photon-grid, and the LVC-BPT preparation pass (10,000 light paths, thesis line 4101).
+struct VcmParams;
+enum class PhotonGridType : uint32_t;
+VcmParams bidirBaseParams(const SceneView& view, const RenderSettings& st, uint32_t maxDepth);
+VcmParams bidirIterationParams(const VcmParams& base, float baseRadius, float alpha, uint32_t it);
+PhotonGridType photonGridType(const std::string& name);
+constexpr uint32_t kLvcPreparationPaths = 10000;
+constexpr uint32_t kLvcPreparationIteration = 0xfffffff0u;  // a key no rendering iteration uses
+
 struct BidirTotals {
     uint64_t rays = 0, shadowRays = 0, dropped = 0;
 };

@@ -14,12 +14,16 @@ struct LightVertexSet {
     const Vec3* positions = nullptr;      // vertices[i].position, for the photon search
     const uint32_t* pathStart = nullptr;  // path i owns [pathStart[i], pathStart[i+1]) (classic BPT)
     uint32_t count = 0;
+    // Classic BPT: the vertices of light path i; without pathStart the set is that one path (naive-bpt's lane).
+    RL_HD uint32_t pathBegin(uint32_t i) const { return pathStart ? pathStart[i] : 0u; }
+    RL_HD uint32_t pathEnd(uint32_t i) const { return pathStart ? pathStart[i + 1] : count; }
 };
 
-// Connection of camera vertex b (state st) to light vertex v: throughput-free contribution (report eqs. 40-41).
-template <class Tracer>
-RL_HD Vec3 connectVertices(const SceneView& s, const Tracer& tracer, const VcmParams& p, const VertexBsdf& b,
-                           const Vec3& x, const SubpathState& st, const LightVertex& v, BidirCounters& c) {
+// Connection of camera vertex b (state st) to light vertex v before its visibility test (report eqs. 40-41):
+// the throughput-free contribution (black: no connection, no shadow ray) and the shadow ray that decides it.
+RL_HD inline Vec3 connectionContribution(const SceneView& s, const VcmParams& p, const VertexBsdf& b, const Vec3& x,
+                                         const SubpathState& st, const LightVertex& v, BidirCounters& c,
+                                         Ray& shadow) {
     Vec3 d = v.position - x;
     float dist2 = lengthSquared(d);
     if (!(dist2 > 0.f)) return Vec3(0.f);
@@ -36,14 +40,24 @@ RL_HD Vec3 connectVertices(const SceneView& s, const Tracer& tracer, const VcmPa
     if (isBlack(contrib)) return Vec3(0.f);
     ++c.connections;
     ++c.shadowRays;
-    if (tracer.occluded(spawnShadowRay(x, b.ng, d, dist))) return Vec3(0.f);
+    shadow = spawnShadowRay(x, b.ng, d, dist);
     return contrib;
 }
 
-// Next-event estimation with the running quantities (report eq. 46).
+// Connection of camera vertex b (state st) to light vertex v: throughput-free contribution (report eqs. 40-41).
 template <class Tracer>
-RL_HD Vec3 directIllumination(const SceneView& s, const Tracer& tracer, const VcmParams& p, const VertexBsdf& b,
-                              const Vec3& x, const SubpathState& st, Sampler& rng, BidirCounters& c) {
+RL_HD Vec3 connectVertices(const SceneView& s, const Tracer& tracer, const VcmParams& p, const VertexBsdf& b,
+                           const Vec3& x, const SubpathState& st, const LightVertex& v, BidirCounters& c) {
+    Ray shadow;
+    Vec3 contrib = connectionContribution(s, p, b, x, st, v, c, shadow);
+    if (isBlack(contrib) || tracer.occluded(shadow)) return Vec3(0.f);
+    return contrib;
+}
+
+// Next-event estimation with the running quantities (report eq. 46) before its visibility test: the
+// contribution (black: no shadow ray) and its shadow ray.
+RL_HD inline Vec3 neeContribution(const SceneView& s, const VcmParams& p, const VertexBsdf& b, const Vec3& x,
+                                  const SubpathState& st, Sampler& rng, BidirCounters& c, Ray& shadow) {
     float uL = rng.next(), u0 = rng.next(), u1 = rng.next();
     if (s.numLights == 0) return Vec3(0.f);
     const float pick = lightSelectionPdf(s);
@@ -61,7 +75,17 @@ RL_HD Vec3 directIllumination(const SceneView& s, const Tracer& tracer, const Vc
     Vec3 contrib = ls.radiance * e.f * (w / (pick * ls.directPdfW));
     if (isBlack(contrib)) return Vec3(0.f);
     ++c.shadowRays;
-    if (tracer.occluded(spawnShadowRay(x, b.ng, ls.dirToLight, ls.distance))) return Vec3(0.f);
+    shadow = spawnShadowRay(x, b.ng, ls.dirToLight, ls.distance);
+    return contrib;
+}
+
+// Next-event estimation with the running quantities (report eq. 46).
+template <class Tracer>
+RL_HD Vec3 directIllumination(const SceneView& s, const Tracer& tracer, const VcmParams& p, const VertexBsdf& b,
+                              const Vec3& x, const SubpathState& st, Sampler& rng, BidirCounters& c) {
+    Ray shadow;
+    Vec3 contrib = neeContribution(s, p, b, x, st, rng, c, shadow);
+    if (isBlack(contrib) || tracer.occluded(shadow)) return Vec3(0.f);
     return contrib;
 }
 
@@ -146,7 +170,7 @@ RL_HD Vec3 traceCameraPath(const SceneView& s, const Tracer& tracer, const VcmPa
         if (nonDelta && p.useVC) {
             color += st.throughput * directIllumination(s, tracer, p, b, sh.position, st, rng, c);
             if (!p.lvc) {
-                for (uint32_t i = lv.pathStart[pixel]; i < lv.pathStart[pixel + 1]; ++i) {
+                for (uint32_t i = lv.pathBegin(pixel); i < lv.pathEnd(pixel); ++i) {
                     const LightVertex& v = lv.vertices[i];
                     if (v.pathLength + st.pathLength + 1 > p.maxDepth) continue;
                     color += st.throughput * connectVertices(s, tracer, p, b, sh.position, st, v, c);

@@ -64,6 +64,8 @@ struct MappingStats {
     std::vector<std::pair<std::string, uint64_t>> memory;  // allocations (thesis Table 4.2)
     uint64_t memoryBytes = 0;
     std::vector<double> liveAfterStep;  // paths in flight after each extend launch, summed over frames
+    // streaming-bpt: at each connection stage, terminated pairs / pool and whether no sub-path was live.
+    std::vector<std::pair<double, bool>> connectionStages;
     bool empty() const { return mapping.empty(); }
 };
 

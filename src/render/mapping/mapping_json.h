@@ -46,6 +46,12 @@ inline void addMappingStatsJson(const MappingStats& m, nlohmann::json& j) {
                       {"active_lanes_per_step", active}});
     }
     j["kernels"] = ks;
+    if (!m.connectionStages.empty()) {  // streaming-bpt: when each connection stage began
+        nlohmann::json stages = nlohmann::json::array();
+        for (const auto& [finished, draining] : m.connectionStages)
+            stages.push_back({{"finished_fraction", finished}, {"draining", draining}});
+        j["connection_stages"] = stages;
+    }
 }
 
 }  // namespace rl
