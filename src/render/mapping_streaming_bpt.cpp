@@ -3,8 +3,6 @@
 #include <chrono>
 #include <stdexcept>
 
-#include "accel/bvh_builder.h"
-#include "accel/embree_tracer.h"
 #include "render/mapping/pt_driver.h"
 #include "render/mapping/streaming_bpt_cpu.h"
 #include "render/mapping/streaming_bpt_driver.h"
@@ -18,21 +16,11 @@ namespace {
 constexpr double kMaxVertexStoreGiB = 8.0;  // beyond it a missing --max-depth (1024 by default) is the likely cause
 
 template <class Tracer>
-struct StreamingBptImpl : BptMappingRenderer::Impl {
-    SceneView view;
-    Tracer tracer;
-    VcmParams params;
-    CpuBptBackend backend;
-    uint32_t pool = 0, maxVertices = 0;
-    std::unique_ptr<StreamingBptRunner<CpuBptBackend>> runner;
-    uint64_t frames = 0;
-
+struct StreamingBptImpl : CpuBptImpl<Tracer, StreamingBptRunner<CpuBptBackend>> {
+    uint32_t maxVertices = 0;
     StreamingBptImpl(const SceneView& v, const Tracer& t, const RenderSettings& st, uint32_t maxDepth)
-        : view(v), tracer(t), params(bptParams(v, st, maxDepth)) {
-        width = v.camera.width;
-        height = v.camera.height;
-        const uint32_t pairs = uint32_t(width) * uint32_t(height);
-        pool = bptPoolSize(st.mapping, pairs);
+        : CpuBptImpl<Tracer, StreamingBptRunner<CpuBptBackend>>("streaming-bpt", v, t, st, maxDepth) {
+        const uint32_t pairs = uint32_t(this->width) * uint32_t(this->height), pool = this->pool;
         // A sub-path stores at most maxDepth - 1 vertices (traceLightPath / traceCameraPath end there): L.
         maxVertices = std::max(1u, maxDepth - 1);
         // The vertex store 2 S L B (thesis Table 4.2) needs the user-set maximum path length.
@@ -41,26 +29,12 @@ struct StreamingBptImpl : BptMappingRenderer::Impl {
             throw std::invalid_argument("streaming-bpt stores 2 x " + std::to_string(pool) + " threads x " +
                                         std::to_string(maxVertices) + " vertices (" + std::to_string(gib) +
                                         " GiB): set --max-depth or --pool-size");
-        runner = std::make_unique<StreamingBptRunner<CpuBptBackend>>(backend, pairs, pool, maxVertices);
-        backend.memory.push_back({"film (float)", uint64_t(pairs) * 12});
-    }
-    void iterate(uint32_t it, std::vector<float>& frame) override {
-        frame.assign(size_t(width) * height * 3, 0.f);
-        runner->frame(view, params, it, frame.data(), tracer);
-        ++frames;
+        this->runner = std::make_unique<StreamingBptRunner<CpuBptBackend>>(this->backend, pairs, pool, maxVertices);
+        this->backend.memory.push_back({"film (float)", uint64_t(pairs) * 12});
     }
     MappingStats stats() const override {
-        MappingStats ms;
-        ms.mapping = "streaming-bpt";
-        ms.kernelCount = uint32_t(runner->kNames.size());
-        ms.pathsPerFrame = uint64_t(width) * height;
-        ms.poolSize = pool;
-        ms.frames = frames;
-        ms.memory = backend.memory;
-        for (const auto& m : ms.memory) ms.memoryBytes += m.second;
-        ms.liveAfterStep = runner->liveAfterStep();
-        ms.connectionStages = runner->stages();
-        collectMappingStats(runner->kNames, runner->launches(), backend.records(), ms);
+        MappingStats ms = CpuBptImpl<Tracer, StreamingBptRunner<CpuBptBackend>>::stats();
+        ms.connectionStages = this->runner->stages();
         return ms;
     }
 };
@@ -79,24 +53,7 @@ BptMappingRenderer::BptMappingRenderer(const Scene& scene, const RenderSettings&
         impl_ = makeMultiBptImpl(scene, st);
         return;
     }
-    const uint32_t maxDepth = pathTracerParams(scene, st).maxDepth;
-    if (st.accel == "embree") {
-        struct E : StreamingBptImpl<EmbreeTracer> {
-            std::unique_ptr<EmbreeScene> owner;
-            E(std::unique_ptr<EmbreeScene> o, const SceneView& v, const RenderSettings& s, uint32_t d)
-                : StreamingBptImpl<EmbreeTracer>(v, o->tracer(), s, d), owner(std::move(o)) {}
-        };
-        impl_ = std::make_unique<E>(std::make_unique<EmbreeScene>(view), view, st, maxDepth);
-    } else if (st.accel == "bvh") {
-        struct Bv : StreamingBptImpl<BvhTracer> {
-            std::unique_ptr<Bvh> owner;
-            Bv(std::unique_ptr<Bvh> o, const SceneView& v, const RenderSettings& s, uint32_t d)
-                : StreamingBptImpl<BvhTracer>(v, BvhTracer{o->view()}, s, d), owner(std::move(o)) {}
-        };
-        impl_ = std::make_unique<Bv>(std::make_unique<Bvh>(buildBvh(view)), view, st, maxDepth);
-    } else {
-        throw std::invalid_argument("unknown accelerator '" + st.accel + "' (embree, bvh)");
-    }
+    impl_ = makeCpuBptImpl<StreamingBptImpl>(scene, st);
 }
 
 BptMappingRenderer::~BptMappingRenderer() = default;
