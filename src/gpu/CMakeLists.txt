@@ -2,7 +2,7 @@
 # loop; .cu files compiled by nvcc) and the raylab-gpu command (host C++).
 # Included by the top-level CMakeLists.txt after enable_language(CUDA).
 
-add_library(raylab_gpu STATIC device_scene.cu gpu_renderer.cu mapping_pt.cu mapping_bidir_kernels.cu
+add_library(raylab_gpu STATIC device_scene.cu gpu_renderer.cu mapping_pt.cu mapping_bidir.cu
   mapping_streaming_bpt.cu)
 target_include_directories(raylab_gpu PUBLIC ${CMAKE_SOURCE_DIR}/src)
 # Whole-program compilation (no -rdc): every kernel sees the inline RL_HD code it calls.

@@ -12,8 +12,10 @@
 
 #include "core/image.h"
 #include "gpu/gpu_renderer.h"
+#include "gpu/mapping_bidir.h"
 #include "gpu/mapping_pt.h"
 #include "gpu/mapping_streaming_bpt.h"
+#include "render/mapping/bidir_mapping_renderer.h"
 #include "render/mapping/mapping_json.h"
 #include "render/renderer.h"
 #include "scene/scene.h"
@@ -36,6 +38,9 @@ struct Options {
     uint64_t pathsPerFrame = 0;
     uint32_t poolSize = 0;
     std::string stats;
+    // Bidirectional and photon-mapping mappings: as `raylab render` (RenderSettings' defaults).
+    float radius = 0.003f, alpha = 0.75f;
+    std::string photonGrid = "full", photonQuery = "while";
 };
 
 std::string replaceExtension(const std::string& path, const std::string& ext) {
@@ -79,18 +84,20 @@ int run(const Options& o) {
     // The options first, then the device (a machine without a GPU says so before any loading:
     // GpuUnavailable, exit code 3), then the scene.
     if (o.spp == 0) throw std::invalid_argument("--spp must be at least 1");
-    // The CUDA back end runs the PT mappings and streaming-bpt / multi-bpt (the other bidirectional
-    // mappings' kernels compile for sm_90 but have no device driver yet).
-    const bool bptMapping = o.mapping == "streaming-bpt" || o.mapping == "multi-bpt";
+    // Every mapping has a CUDA driver; its algorithm is the catalog's (a mapping names its estimator).
+    std::string algorithm = "pt";
     for (const rl::MappingInfo& m : rl::mappingCatalog())
-        if (o.mapping == m.name && std::string(m.algorithm) != "pt" && !bptMapping)
-            throw std::invalid_argument("mapping '" + o.mapping + "' (--algo " + m.algorithm +
-                                        ") has no CUDA driver yet: run it with `raylab render --algo " +
-                                        m.algorithm + " --mapping " + o.mapping + "`");
-    if (!o.mapping.empty()) rl::validateMapping(bptMapping ? "bpt" : "pt", o.mapping, o.kernels);
+        if (o.mapping == m.name) algorithm = m.algorithm;
+    const bool bptMapping = o.mapping == "streaming-bpt" || o.mapping == "multi-bpt";
+    const bool bidirMapping = rl::isBidirMapping(o.mapping);
+    if (!o.mapping.empty()) rl::validateMapping(algorithm, o.mapping, o.kernels);
     rl::RenderSettings st;
     st.maxDepth = o.maxDepth;
     st.seed = o.seed;
+    st.radius = o.radius;
+    st.alpha = o.alpha;
+    st.photonGrid = o.photonGrid;
+    st.photonQuery = o.photonQuery;
     if (o.mis == "power")
         st.heuristic = rl::MisHeuristic::Power;
     else if (o.mis == "balance")
@@ -120,11 +127,12 @@ int run(const Options& o) {
         mc.pathsPerFrame = o.pathsPerFrame;
         mc.poolSize = o.poolSize;
         rl::GpuMappingResult m;
-        if (bptMapping) {
+        if (bptMapping || bidirMapping) {
             rl::RenderSettings bst = st;
-            bst.algorithm = "bpt";
+            bst.algorithm = algorithm;
             bst.mapping = mc;
-            m = rl::renderStreamingBptMappingGpu(scene, bst, o.spp);
+            m = bptMapping ? rl::renderStreamingBptMappingGpu(scene, bst, o.spp)
+                           : rl::renderBidirMappingGpu(scene, bst, o.spp);
         } else {
             m = rl::renderPtMappingGpu(scene, params, mc, o.spp);
         }
@@ -200,12 +208,18 @@ int main(int argc, char** argv) {
                    "Print the RMSE and the fraction of differing pixels against this (CPU) image");
     app.add_option("--mapping", o.mapping,
                    "Mapping: naive-mk, naive-sk, regeneration-mk, regeneration-sk, streaming-mk (pt); streaming-bpt, "
-                   "multi-bpt (bpt; --spp = BPT iterations) (docs/mappings.md)");
+                   "multi-bpt, naive-bpt (bpt), lvc-bpt-sk, lvc-bpt-mk (lvc-bpt), ppm, sppm, pbpm, vcm-sk, vcm-mk "
+                   "(--spp = iterations of the bidirectional ones) (docs/mappings.md)");
     app.add_option("--kernels", o.kernels,
                    "Kernels per step of regeneration-mk / streaming-mk: 1, 2, 3 (4: streaming-mk)");
     app.add_option("--paths-per-frame", o.pathsPerFrame, "Paths per frame of a mapping (default: one per pixel)");
     app.add_option("--pool-size", o.poolSize, "Persistent lanes / path-state slots (default 132 x 2048)");
     app.add_option("--stats", o.stats, "JSON of the mapping's SIMT statistics");
+    app.add_option("--radius", o.radius, "Initial merge radius, a fraction of the scene radius (as raylab render)");
+    app.add_option("--alpha", o.alpha, "Radius reduction alpha (as raylab render)");
+    app.add_option("--photon-grid", o.photonGrid,
+                   "Photon search: full, stochastic-rectified, stochastic-original, kdtree");
+    app.add_option("--photon-query", o.photonQuery, "Photon query: naive or while");
     try {
         app.parse(argc, argv);
         return run(o);
