@@ -70,9 +70,7 @@ int main(int argc, char** argv) {
             for (bool l2 : {false, true}) {
                 RteConfig c;
                 c.treelets = treelets, c.l2 = l2;
-                RteBuildOptions o;
-                o.maxDepth = int(c.maxStackDepth) + 1, o.treeletBytes = treelets ? c.treeletBytes : 0;
-                RteAccel a = buildRteAccel(v, kind, o);
+                RteAccel a = buildRteAccel(v, kind, rteBuildOptionsFor(c));
                 auto t0 = std::chrono::steady_clock::now();
                 std::clock_t c0 = std::clock();
                 RteUnit unit(a, c);

@@ -18,6 +18,7 @@
 #include "gpu/device_buffer.h"
 #include "gpu/mapping_backend.cuh"
 #include "render/bidir/bidir_renderer.h"
+#include "render/mapping/bidir_cache.h"
 #include "render/mapping/bidir_mk.h"
 #include "render/mapping/pt_driver.h"
 #include "render/photon/photon_search.h"
@@ -251,34 +252,14 @@ class GpuBidirRunner {
     void cameraPass(VcmParams& p, BidirFrame& f, BidirIterationStats& is) {
         auto t0 = Clock::now();
         const uint64_t produced = hc_[kBidirVertexCount];
-        const uint64_t stored = capacity_ ? std::min(produced, capacity_) : produced;
-        is.cacheCapacity = capacity_;
-        is.lightVertices = stored;
-        is.droppedVertices = produced - stored;
         download(pathVertices_, hPathVertices_, size_t(n_) * 2);
         download(staged_, hStaged_, produced);
-        hCache_.resize(stored);
-        hPositions_.resize(stored);
-        hArrival_.resize(stored);
-        hPathStart_.resize(size_t(n_) + 1);
-        uint64_t o = 0;  // path i's first vertex in path order
-        for (uint32_t i = 0; i < n_; ++i) {
-            hPathStart_[i] = uint32_t(std::min(o, stored));
-            for (uint32_t k = 0; k < hPathVertices_[2 * i] && o + k < stored; ++k) {
-                hCache_[o + k] = hStaged_[hPathVertices_[2 * i + 1] + k];
-                hPositions_[o + k] = hCache_[o + k].position;
-                hArrival_[o + k] = hCache_[o + k].pathLength;
-            }
-            o += hPathVertices_[2 * i];
-        }
-        hPathStart_[n_] = uint32_t(stored);
-        if (is.droppedVertices) capacity_ = uint64_t(std::ceil(double(produced) * 1.1));
-        grid_.setArrivalKeys(hArrival_.data());
-        if (p.useVM)
-            grid_.build(gridType_, queryMode_, hPositions_.data(), uint32_t(stored), p.radius, p.seed, f.iteration);
-        const LightVertex* cache = upload(cache_, hCache_.data(), stored);
-        const Vec3* positions = upload(positions_, hPositions_.data(), stored);
-        const uint32_t* pathStart = upload(pathStart_, hPathStart_.data(), hPathStart_.size());
+        const uint64_t stored = bidirmap::buildPathOrderedCache(hStaged_.data(), hPathVertices_.data(), n_, produced,
+                                                                capacity_, p, f.iteration, gridType_, queryMode_,
+                                                                grid_, ordered_, is);
+        const LightVertex* cache = upload(cache_, ordered_.cache.data(), stored);
+        const Vec3* positions = upload(positions_, ordered_.positions.data(), stored);
+        const uint32_t* pathStart = upload(pathStart_, ordered_.pathStart.data(), ordered_.pathStart.size());
         if (p.useVM) {
             size_t slot = 0;  // the search's arrays, each into a device buffer of its own
             f.gv = grid_.view().relocated([&](const auto* host, size_t count) {
@@ -291,9 +272,6 @@ class GpuBidirRunner {
             });
         }
         is.buildSeconds = since(t0);
-        is.lightVertexBytes = stored * sizeof(LightVertex);
-        is.photonBytes = p.useVM ? stored * sizeof(Vec3) : 0;
-        is.gridBytes = p.useVM ? grid_.stats().bytes : 0;
 
         t0 = Clock::now();
         if (p.lvc) p.lvcScale = stored ? float(stored) / (float(p.lvcConnections) * p.numLightPaths) : 0.f;
@@ -370,10 +348,10 @@ class GpuBidirRunner {
     std::array<DeviceBuffer<unsigned char>, 5> gridArrays_;  // PhotonSearchView::relocated's arrays
     // Host copies and the host-built photon search.
     uint32_t hc_[kNumMkCounters] = {};
-    std::vector<LightVertex> hStaged_, hCache_;
+    std::vector<LightVertex> hStaged_;
+    bidirmap::PathOrderedCache ordered_;
     std::vector<SplatRecord> hSplats_;
-    std::vector<uint32_t> hPathVertices_, hPathSplats_, hPathStart_, hArrival_;
-    std::vector<Vec3> hPositions_;
+    std::vector<uint32_t> hPathVertices_, hPathSplats_;
     std::vector<float> hResults_;
     PhotonSearch grid_;
     std::vector<uint64_t> launches_;

@@ -11,6 +11,7 @@
 #include <cstring>
 #include <vector>
 
+#include "rte/rte_config.h"
 #include "scene/scene_view.h"
 
 namespace rl {
@@ -70,6 +71,15 @@ struct RteBuildOptions {
     // maxDepth - 1 entries suffices (the unit's stack holds RteConfig::maxStackDepth).
     int maxDepth = kRteMaxDepth;
 };
+
+// The build options a unit with `config` needs: its treelet budget (when treelets are on) and a
+// depth its traversal stack can hold (RteUnit refuses deeper images).
+inline RteBuildOptions rteBuildOptionsFor(const RteConfig& config) {
+    RteBuildOptions o;
+    o.treeletBytes = config.treelets ? config.treeletBytes : 0;
+    o.maxDepth = int(config.maxStackDepth) + 1;  // maxStackDepth <= 47 (validateRteConfig): within kRteMaxDepth
+    return o;
+}
 
 // Intermediate binary tree of the SAH builder: all three layouts derive from it.
 struct RteBuildNode {

@@ -90,10 +90,7 @@ void runRte(const RteArgs& a) {
     wo.maxDepth = pathTracerParams(scene, rs).maxDepth;
 
     auto t0 = std::chrono::steady_clock::now();
-    RteBuildOptions bo;
-    if (cfg.treelets) bo.treeletBytes = cfg.treeletBytes;
-    bo.maxDepth = int(cfg.maxStackDepth) + 1;  // the unit's stack must hold the deepest path
-    const RteAccel accel = buildRteAccel(view, kind, bo);
+    const RteAccel accel = buildRteAccel(view, kind, rteBuildOptionsFor(cfg));
     const double buildSeconds = secondsSince(t0);
 
     std::unique_ptr<RteShadingWorkload> workload = makeRteWorkload(a.workload, view, wo);

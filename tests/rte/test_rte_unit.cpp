@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "accel/bvh.h"
 #include "core/log.h"
 #include "rte/rte_accel.h"
 #include "rte/rte_traverse.h"
@@ -87,17 +88,32 @@ RteConfig config(bool treelets, bool l2) {
     c.treelets = treelets, c.l2 = l2;
     return c;
 }
-RteAccel build(const SceneView& v, RteAccelKind kind, bool treelets, const RteConfig& c) {
-    RteBuildOptions o;
-    o.treeletBytes = treelets ? c.treeletBytes : 0;
-    o.maxDepth = int(c.maxStackDepth) + 1;
-    return buildRteAccel(v, kind, o);
+RteAccel build(const SceneView& v, RteAccelKind kind, bool treelets, RteConfig c) {
+    c.treelets = treelets;
+    return buildRteAccel(v, kind, rteBuildOptionsFor(c));
+}
+
+// Whether `ray` hits the image's triangle record with global id `prim` at exactly `t`
+// (record ids are global ids in single-level images; in a two-level image a tie inside a
+// bottom tree is not found here and fails the test, the conservative side).
+bool hitsTriangleAt(const RteAccel& a, uint32_t prim, const Ray& ray, float t) {
+    for (uint32_t r = 0; r < a.numTriangles; ++r) {
+        const uint32_t addr = a.triAddress(r);
+        if (rteLoadU32(a.bytes.data(), addr + 12) != prim) continue;
+        auto vec = [&](uint32_t o) {
+            return Vec3(rteLoadF32(a.bytes.data(), o), rteLoadF32(a.bytes.data(), o + 4), rteLoadF32(a.bytes.data(), o + 8));
+        };
+        Vec3 v0 = vec(addr), e1 = vec(addr + 16) - v0, e2 = vec(addr + 32) - v0;
+        float th, u, v;
+        return intersectTriangle(ray.origin, ray.dir, v0, e1, e2, ray.tmin, ray.tmax, th, u, v) && th == t;
+    }
+    return false;
 }
 
 // Exact agreement with rteIntersect: the same triangle test on the same bytes gives
 // the same t; a different primitive is only allowed at exactly that t (a tie).
 void expectSameHits(const RteAccel& a, const std::vector<Ray>& rays, const SimRun& run, const std::string& what) {
-    uint64_t ties = 0, hits = 0, bad = 0;
+    uint64_t hits = 0, bad = 0;
     for (size_t i = 0; i < rays.size(); ++i) {
         Hit ref;
         bool h = rteIntersect(a.bytes.data(), a.bytes.size(), rays[i], ref);
@@ -109,11 +125,12 @@ void expectSameHits(const RteAccel& a, const std::vector<Ray>& rays, const SimRu
             continue;
         }
         hits += h;
-        ties += h && ref.prim != got.prim;
+        // Another triangle at exactly that t: the ray must hit the unit's triangle at that t too.
+        if (h && ref.prim != got.prim && !hitsTriangleAt(a, got.prim, rays[i], got.t) && ++bad <= 3)
+            ADD_FAILURE() << what << " ray " << i << ": unit prim " << got.prim << " is not hit at t " << got.t;
     }
     EXPECT_EQ(bad, 0u) << what;
     EXPECT_GT(hits, rays.size() / 10) << what << ": the test rays should hit";
-    EXPECT_LE(ties, rays.size() / 1000 + 1) << what << ": ties are edge cases";
 }
 
 TEST(RteUnit, EveryRayMatchesTheReferenceTraversal) {

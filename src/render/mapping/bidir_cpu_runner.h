@@ -17,6 +17,7 @@
 
 #include "core/parallel.h"
 #include "render/bidir/bidir_renderer.h"
+#include "render/mapping/bidir_cache.h"
 #include "render/mapping/bidir_mk.h"
 #include "render/mapping/pt_driver.h"
 
@@ -145,12 +146,12 @@ class BidirMappingRunner {
         ms.frames = frames;
         ms.liveAfterStep = live_;  // multi-kernel: camera slots at a vertex after each extend launch
         ms.memory = {{"light vertex cache (appended)", bytesOf(staged_)},
-                     {"light vertex cache (path order)", bytesOf(cache_)},
+                     {"light vertex cache (path order)", bytesOf(ordered_.cache)},
                      {"lane light vertices (local)", bytesOf(laneVertices_)},
                      {"lane splats (local)", bytesOf(laneSplats_)},
                      {"splats", bytesOf(splats_)},
-                     {"per-path counts and offsets", bytesOf(pathVertices_) + bytesOf(pathSplats_) + bytesOf(pathStart_)},
-                     {"photon positions", bytesOf(positions_) + bytesOf(arrival_)},
+                     {"per-path counts and offsets", bytesOf(pathVertices_) + bytesOf(pathSplats_) + bytesOf(ordered_.pathStart)},
+                     {"photon positions", bytesOf(ordered_.positions) + bytesOf(ordered_.arrival)},
                      {"photon grid", grid_.stats().bytes},
                      {"camera path state (SoA)", bytesOf(slotWords_)},
                      {"connection contributions", bytesOf(contribWords_)},
@@ -225,38 +226,16 @@ class BidirMappingRunner {
     // Cache compaction in path order (capacity-limited for the light vertex cache), the photon search, the camera pass.
     void cameraPass(VcmParams& p, BidirFrame& f, BidirIterationStats& is) {
         auto t0 = Clock::now();
-        const uint64_t produced = counters_[kBidirVertexCount];
-        const uint64_t stored = capacity_ ? std::min(produced, capacity_) : produced;
-        is.cacheCapacity = capacity_;
-        is.lightVertices = stored;
-        is.droppedVertices = produced - stored;
-        cache_.resize(stored);
-        positions_.resize(stored);
-        arrival_.resize(stored);
-        pathStart_.resize(size_t(n_) + 1);
-        uint64_t o = 0;  // path i's first vertex in path order
-        for (uint32_t i = 0; i < n_; ++i) {
-            pathStart_[i] = uint32_t(std::min(o, stored));
-            for (uint32_t k = 0; k < pathVertices_[2 * i] && o + k < stored; ++k) {
-                cache_[o + k] = staged_[pathVertices_[2 * i + 1] + k];
-                positions_[o + k] = cache_[o + k].position;
-                arrival_[o + k] = cache_[o + k].pathLength;
-            }
-            o += pathVertices_[2 * i];
-        }
-        pathStart_[n_] = uint32_t(stored);
-        if (is.droppedVertices) capacity_ = uint64_t(std::ceil(double(produced) * 1.1));
-        grid_.setArrivalKeys(arrival_.data());
-        if (p.useVM) grid_.build(gridType_, queryMode_, positions_.data(), uint32_t(stored), p.radius, p.seed, f.iteration);
+        const uint64_t stored =
+            buildPathOrderedCache(staged_.data(), pathVertices_.data(), n_, counters_[kBidirVertexCount], capacity_, p,
+                                  f.iteration, gridType_, queryMode_, grid_, ordered_, is);
         is.buildSeconds = since(t0);
-        is.lightVertexBytes = stored * sizeof(LightVertex);
-        is.photonBytes = p.useVM ? stored * sizeof(Vec3) : 0;
-        is.gridBytes = p.useVM ? grid_.stats().bytes : 0;
 
         t0 = Clock::now();
         if (p.lvc) p.lvcScale = stored ? float(stored) / (float(p.lvcConnections) * p.numLightPaths) : 0.f;
         f.p = p;
-        f.lv = LightVertexSet{cache_.data(), positions_.data(), pathStart_.data(), uint32_t(stored)};
+        f.lv = LightVertexSet{ordered_.cache.data(), ordered_.positions.data(), ordered_.pathStart.data(),
+                              uint32_t(stored)};
         if (p.useVM) f.gv = grid_.view();
         counters_[kBidirQueueHead] = 0;
         if (mk_) {
@@ -310,11 +289,11 @@ class BidirMappingRunner {
     double averageLength_ = 0.0;
     PhotonGridType gridType_ = PhotonGridType::Full;
     PhotonQueryMode queryMode_ = PhotonQueryMode::While;
-    std::vector<LightVertex> laneVertices_, staged_, cache_;
+    std::vector<LightVertex> laneVertices_, staged_;
+    PathOrderedCache ordered_;
     std::vector<SplatRecord> laneSplats_, splats_;
-    std::vector<uint32_t> pathVertices_, pathSplats_, pathStart_, arrival_;
+    std::vector<uint32_t> pathVertices_, pathSplats_;
     std::vector<uint32_t> slotWords_, contribWords_, queueWords_;  // multi-kernel camera pass
-    std::vector<Vec3> positions_;
     std::vector<float> results_;
     uint32_t counters_[kNumMkCounters] = {};
     unsigned long long totals_[kNumBidirTotals] = {};

@@ -101,11 +101,7 @@ RteTbCase::RteTbCase(const RteTbOptions& options, const RteConfig& config) : imp
         throw std::invalid_argument("the RTE unit intersects triangles only; " + options.scene + " has " +
                                     std::to_string(m.view.numSpheres) + " sphere(s)");
 
-    RteBuildOptions build;
-    build.treeletBytes = config.treelets ? config.treeletBytes : 0;
-    // A traversal stack of maxDepth - 1 entries suffices (rte_accel.h).
-    build.maxDepth = std::min<int>(kRteMaxDepth, int(config.maxStackDepth) + 1);
-    m.accel = buildRteAccel(m.view, parseAccel(options.accel), build);
+    m.accel = buildRteAccel(m.view, parseAccel(options.accel), rteBuildOptionsFor(config));
 
     m.workloadOptions.shader = parseShader(options.shader);
     m.workloadOptions.seed = options.seed;
