@@ -1,10 +1,9 @@
-# CUDA back end: raylab_gpu (device buffers, scene upload, the GPU progressive
-# loop; .cu files compiled by nvcc) and the raylab-gpu command (host C++).
+# CUDA back end: raylab_gpu (device buffers, scene upload, the CUDA integrators; .cu files compiled by
+# nvcc). `raylab render --device cuda` reaches it through the catalog's factory.
 # Included by the top-level CMakeLists.txt after enable_language(CUDA).
 
-add_library(raylab_gpu STATIC device_scene.cu gpu_renderer.cu mapping_pt.cu mapping_bidir.cu
-  mapping_streaming_bpt.cu)
-target_include_directories(raylab_gpu PUBLIC ${CMAKE_SOURCE_DIR}/src)
+add_library(raylab_gpu STATIC device_scene.cu cuda_integrators.cu pt_cuda.cu bidir_cuda.cu own_bpt_cuda.cu)
+target_include_directories(raylab_gpu PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/src>)
 # Whole-program compilation (no -rdc): every kernel sees the inline RL_HD code it calls.
 # The static CUDA runtime (cudart_static, linked into consumers by CMake): no libcudart.so to ship.
 set_target_properties(raylab_gpu PROPERTIES
@@ -30,9 +29,3 @@ target_compile_options(raylab_gpu PRIVATE
 # raylab_render brings the host parts: Scene (raylab_scene), buildBvh (raylab_accel), pathTracerParams.
 # Their TBB/Embree include paths reach nvcc, but no .cu file includes those headers.
 target_link_libraries(raylab_gpu PUBLIC raylab_render)
-
-add_executable(raylab-gpu main_gpu.cpp)
-target_compile_options(raylab-gpu PRIVATE ${RAYLAB_WARNINGS} ${RAYLAB_ARCH_FLAGS})
-target_link_libraries(raylab-gpu PRIVATE raylab_gpu CLI11::CLI11 nlohmann_json::nlohmann_json)
-# Next to the `raylab` binary, where scripts/gpu-pt-check and the docs look for it.
-set_target_properties(raylab-gpu PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "core/image.h"
-#include "render/path_tracer.h"
+#include "render/integrators/path_tracer.h"
 #include "rte/rte_unit.h"
 #include "scene/scene_view.h"
 

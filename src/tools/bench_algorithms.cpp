@@ -12,7 +12,7 @@
 
 #include "core/image.h"
 #include "core/log.h"
-#include "render/renderer.h"
+#include "render/driver/driver.h"
 #include "scene/scene_loader.h"
 #include "tools/commands.h"
 
@@ -62,7 +62,7 @@ Image referenceFor(const AlgoBenchArgs& a, const std::string& spec, const Scene&
         std::printf("%s: rendering a %.0f s %s reference -> %s\n", spec.c_str(), a.refSeconds, a.refAlgorithm.c_str(),
                     refPath.str().c_str());
         RenderSettings rs;
-        rs.algorithm = a.refAlgorithm;
+        rs.algorithm = parseAlgorithm(a.refAlgorithm, "--ref-algo");
         rs.threads = a.threads;
         rs.timeLimit = a.refSeconds;
         rs.seed = 1000;
@@ -125,7 +125,7 @@ void runAlgorithmBench(const AlgoBenchArgs& a) {
         std::vector<Run> runs;
         for (const std::string& algo : a.algorithms) {
             RenderSettings st;
-            st.algorithm = algo;
+            st.algorithm = parseAlgorithm(algo, "--algos");
             st.threads = a.threads;
             st.timeLimit = a.seconds;
             st.reference = &ref;
@@ -148,12 +148,12 @@ void runAlgorithmBench(const AlgoBenchArgs& a) {
                                                                {"kdtree", "while"}};
         for (const auto& c : configs) {
             RenderSettings st;
-            st.algorithm = a.photonAlgorithm;
+            st.algorithm = parseAlgorithm(a.photonAlgorithm, "--photon-algo");
             st.threads = a.threads;
             st.timeLimit = a.seconds;
             st.reference = &ref;
-            st.photonGrid = c.first;
-            st.photonQuery = c.second;
+            st.photonGrid = parsePhotonGrid(c.first);
+            st.photonQuery = parsePhotonQuery(c.second);
             runs.push_back({std::string(c.first) + "/" + c.second, renderProgressive(scene, st)});
         }
         report("photon search (" + a.photonAlgorithm + ", " + a.photonScene + ")", a.photonScene, runs, 0.0, out);

@@ -15,7 +15,7 @@
 #include "accel/embree_tracer.h"
 #include "accel/raycast_bench.h"
 #include "core/parallel.h"
-#include "render/renderer.h"
+#include "render/settings.h"
 #include "scene/scene.h"
 #include "tools/commands.h"
 

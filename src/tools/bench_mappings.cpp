@@ -12,7 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/log.h"
-#include "render/renderer.h"
+#include "render/driver/driver.h"
 #include "scene/scene.h"
 #include "tools/commands.h"
 
@@ -49,8 +49,8 @@ double median(std::vector<double> v) {
 // One timed repeat's settings (seed = repeat); the caller adds the mapping.
 RenderSettings benchSettings(const MappingBenchArgs& a, int repeat) {
     RenderSettings st;
-    st.algorithm = a.algorithm;
-    st.accel = a.accel;
+    if (a.algorithm == "pt") st.algorithm = Algorithm::Pt;  // bpt, pm, vcm: each mapping's algorithm
+    st.accel = parseAccel(a.accel);
     st.threads = a.threads;
     st.timeLimit = a.seconds;
     st.seed = uint32_t(repeat);
@@ -67,15 +67,12 @@ void runMappingBench(const MappingBenchArgs& a) {
     Scene scene;
     loadSceneForCommand(sa, scene, /*defaultSunIfUnlit=*/true);
     std::vector<Config> configs;
-    for (const MappingInfo& m : mappingCatalog()) {
-        if (a.algorithm != m.algorithm) continue;
-        const std::string name = m.name;
-        if (name == "regeneration-mk")
-            for (uint32_t k : {1u, 2u, 3u}) configs.push_back({name, k});
-        else if (name == "streaming-mk")
-            for (uint32_t k : {1u, 2u, 3u, 4u}) configs.push_back({name, k});
-        else
-            configs.push_back({name, 0});
+    const Algorithm algo = parseAlgorithm(a.algorithm);
+    for (const MappingInfo& m : mappingCatalog()) {  // every mapping of the algorithm, every kernel configuration
+        if (m.algorithm != algo) continue;
+        if (!m.kernelConfigs) configs.push_back({m.name, 0});
+        for (uint32_t k = 1; k < 32; ++k)
+            if (m.kernelConfigs & (1u << k)) configs.push_back({m.name, k});
     }
     if (configs.empty()) throw std::invalid_argument("no mappings of --algo " + a.algorithm);
     const std::string baselineName = a.baseline.empty() ? "naive-mk" : a.baseline;
@@ -101,7 +98,7 @@ void runMappingBench(const MappingBenchArgs& a) {
             double utilization = 0.0;
             for (int rep = 0; rep < a.repeats; ++rep) {
                 RenderSettings st = benchSettings(a, rep);
-                st.mapping.name = c.mapping;
+                st.mapping.id = parseMapping(c.mapping);
                 st.mapping.kernels = c.kernels;
                 st.mapping.pathsPerFrame = a.pathsPerFrame[i];
                 st.mapping.poolSize = a.poolSize;
@@ -152,7 +149,7 @@ void runMappingBench(const MappingBenchArgs& a) {
 std::vector<MappingInfo> groupMappings(const std::string& g) {
     std::vector<MappingInfo> r;
     for (const MappingInfo& m : mappingCatalog()) {
-        const std::string al = m.algorithm;
+        const std::string al = nameOf(m.algorithm);
         if ((g == "bpt" && (al == "bpt" || al == "lvc-bpt")) ||
             (g == "pm" && (al == "ppm" || al == "sppm" || al == "pbpm")) || (g == "vcm" && al == "vcm"))
             r.push_back(m);
@@ -210,7 +207,7 @@ void runTimeToRmseBench(const MappingBenchArgs& a) {
         sc.camera.height = std::max(1, int(std::lround(std::sqrt(double(n) / aspect))));
         sc.camera.width = std::max(1, int(std::lround(double(n) / sc.camera.height)));
         RenderSettings rs = benchSettings(a, 1000);
-        rs.algorithm = refAlgo;
+        rs.algorithm = parseAlgorithm(refAlgo);
         rs.timeLimit = refSeconds;
         const Image reference = renderProgressive(sc, rs).image;
         std::printf("%dx%d (%llu paths per frame):\n", sc.camera.width, sc.camera.height,
@@ -222,8 +219,7 @@ void runTimeToRmseBench(const MappingBenchArgs& a) {
             try {
                 for (int rep = 0; rep < a.repeats; ++rep) {
                     RenderSettings st = benchSettings(a, rep);
-                    st.algorithm = m.algorithm;
-                    st.mapping.name = m.name;
+                    st.mapping.id = m.id;
                     st.mapping.poolSize = a.poolSize;
                     st.reference = &reference;
                     st.timeLimit = isBase ? a.seconds : 3 * a.seconds;  // others: until 3 x the baseline's time
@@ -231,7 +227,7 @@ void runTimeToRmseBench(const MappingBenchArgs& a) {
                 }
             } catch (const std::exception& e) {
                 if (isBase) throw;
-                std::printf("  %-14s %-8s failed: %s\n", m.name, m.algorithm, e.what());
+                std::printf("  %-14s %-8s failed: %s\n", m.name, nameOf(m.algorithm), e.what());
                 continue;
             }
             if (isBase) {
@@ -246,10 +242,10 @@ void runTimeToRmseBench(const MappingBenchArgs& a) {
             const double ratio = std::isfinite(t) && t > 0 ? baseTime / t : 0.0;
             const double u = cameraUtilization(runs.front().stats.mapping);
             std::printf("  %-14s %-8s %8.3f s  (%4.2fx)  camera-side lane utilization %3.0f%%  %7.1f MiB\n", m.name,
-                        m.algorithm, t, ratio, 100 * u, double(runs.front().stats.mapping.memoryBytes) / (1 << 20));
+                        nameOf(m.algorithm), t, ratio, 100 * u, double(runs.front().stats.mapping.memoryBytes) / (1 << 20));
             std::fflush(stdout);
             out.push_back({{"mapping", m.name},
-                           {"algorithm", m.algorithm},
+                           {"algorithm", nameOf(m.algorithm)},
                            {"paths_per_frame", uint64_t(sc.camera.width) * sc.camera.height},
                            {"target_rmse", target},
                            {"seconds_to_target", std::isfinite(t) ? t : -1.0},

@@ -30,7 +30,8 @@ void loadSceneForCommand(const SceneArgs& args, Scene& scene, bool defaultSunIfU
 
 struct RenderOptions {
     SceneArgs scene;
-    std::string algorithm = "pt";
+    std::string algorithm;  // empty: the mapping's, else pt
+    std::string device = "cpu";
     std::string accel = "embree";
     std::string mis = "power";
     uint32_t spp = 0;
@@ -59,5 +60,6 @@ void addDiffCommand(CLI::App& app);
 void addConvertCommand(CLI::App& app);
 void addBenchCommands(CLI::App& app);
 void addRteCommand(CLI::App& app);  // rte_command.cpp
+void addListCommand(CLI::App& app);  // list_command.cpp
 
 }  // namespace rl

@@ -1,10 +1,11 @@
-// The `raylab` command: render, info, diff, bench.
+// The `raylab` command: render, info, diff, convert, bench, rte, list.
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
 #include <string>
 
 #include "core/image.h"
+#include "render/integrator.h"
 #include "scene/scene.h"
 #include "tools/commands.h"
 
@@ -18,6 +19,7 @@ int main(int argc, char** argv) {
     rl::addConvertCommand(app);
     rl::addBenchCommands(app);
     rl::addRteCommand(app);
+    rl::addListCommand(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -28,6 +30,9 @@ int main(int argc, char** argv) {
     } catch (const rl::ImageError& e) {
         std::fprintf(stderr, "raylab: error: %s\n", e.what());
         return 2;
+    } catch (const rl::DeviceUnavailable& e) {
+        std::fprintf(stderr, "raylab: error: %s\n", e.what());
+        return 3;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "raylab: error: %s\n", e.what());
         return 1;

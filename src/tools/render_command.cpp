@@ -1,14 +1,15 @@
 // `raylab render SCENE ...`: progressive rendering with optional time-to-quality log and statistics.
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
 #include "core/image.h"
+#include "render/driver/driver.h"
 #include "render/mapping/mapping_json.h"
-#include "render/renderer.h"
 #include "scene/scene.h"
 #include "tools/commands.h"
 
@@ -41,11 +42,14 @@ void writeCurve(const std::string& path, const RenderStats& s) {
     for (const ConvergencePoint& c : s.curve) f << c.seconds << "," << c.iterations << "," << c.rmse << "\n";
 }
 
-void writeStats(const std::string& path, const RenderOptions& o, const Scene& scene, const RenderStats& s,
-                const PathTracerParams& params) {
+void writeStats(const std::string& path, const RenderOptions& o, const RenderSettings& st, const Scene& scene,
+                const RenderStats& s, const PathTracerParams& params) {
     nlohmann::json j;
-    j["algo"] = o.algorithm;
-    j["accel"] = o.accel;
+    j["algo"] = nameOf(algorithmOf(st));
+    j["accel"] = nameOf(st.accel);
+    j["device"] = nameOf(st.device);
+    j["device_description"] = s.device;
+    j["prepare_seconds"] = s.prepareSeconds;
     j["scene"] = o.scene.spec;
     j["width"] = scene.camera.width;
     j["height"] = scene.camera.height;
@@ -93,38 +97,53 @@ void writeStats(const std::string& path, const RenderOptions& o, const Scene& sc
     f << j.dump(2) << "\n";
 }
 
-void runRender(const RenderOptions& o) {
+// The settings of these options, every name parsed by the catalog (an error names the option).
+RenderSettings settingsOf(const RenderOptions& o) {
     if (o.spp && o.seconds > 0) throw std::invalid_argument("give either --spp or --time, not both");
+    if (!(o.seconds >= 0) || !std::isfinite(o.seconds)) throw std::invalid_argument("--time must be >= 0 seconds");
     if (!o.log.empty() && o.reference.empty()) throw std::invalid_argument("--log needs --reference");
-    if (o.mapping.empty() && (o.kernels || o.pathsPerFrame || o.poolSize))
-        throw std::invalid_argument("--kernels, --paths-per-frame and --pool-size need --mapping");
-    if (!o.mapping.empty()) validateMapping(o.algorithm, o.mapping, o.kernels);  // before loading the scene
-    Scene scene;
-    loadSceneForCommand(o.scene, scene);
-
     RenderSettings st;
-    st.algorithm = o.algorithm;
-    st.accel = o.accel;
+    if (!o.algorithm.empty()) st.algorithm = parseAlgorithm(o.algorithm);  // else implied by --mapping
+    st.device = parseDevice(o.device);
+    st.accel = parseAccel(o.accel);
+    st.heuristic = parseMis(o.mis);
+    st.photonGrid = parsePhotonGrid(o.photonGrid);
+    st.photonQuery = parsePhotonQuery(o.photonQuery);
     st.maxDepth = o.maxDepth;
     st.seed = o.seed;
     st.threads = o.threads;
-    if (o.mis == "power")
-        st.heuristic = MisHeuristic::Power;
-    else if (o.mis == "balance")
-        st.heuristic = MisHeuristic::Balance;
-    else
-        throw std::invalid_argument("--mis must be power or balance");
     st.radius = o.radius;
     st.alpha = o.alpha;
-    st.photonGrid = o.photonGrid;
-    st.photonQuery = o.photonQuery;
-    st.mapping.name = o.mapping;
+    st.mapping.id = parseMapping(o.mapping);
     st.mapping.kernels = o.kernels;
     st.mapping.pathsPerFrame = o.pathsPerFrame;
     st.mapping.poolSize = o.poolSize;
     st.iterations = o.spp;
     st.timeLimit = o.seconds;
     if (!o.spp && !(o.seconds > 0)) st.iterations = 16;
+    validateSettings(st);
+    return st;
+}
+
+// An output that cannot be written is an error before the render, not after it.
+void checkWritable(const std::string& path, const char* option) {
+    if (path.empty()) return;
+    const bool existed = std::ifstream(path).good();
+    std::ofstream probe(path, std::ios::app);
+    if (!probe) throw std::invalid_argument(std::string(option) + " '" + path + "': cannot write there");
+    probe.close();
+    if (!existed) std::remove(path.c_str());
+}
+
+void runRender(const RenderOptions& o) {
+    RenderSettings st = settingsOf(o);  // before loading the scene
+    const std::string png = o.png.empty() ? replaceExtension(o.output, ".png") : o.png;
+    checkWritable(o.output, "--output");
+    checkWritable(png, "--png");
+    checkWritable(o.log, "--log");
+    checkWritable(o.stats, "--stats");
+    Scene scene;
+    loadSceneForCommand(o.scene, scene);
     Image reference;
     if (!o.reference.empty()) {
         reference = loadImage(o.reference);
@@ -135,15 +154,15 @@ void runRender(const RenderOptions& o) {
     if (tty) std::fprintf(stderr, "\n");
 
     saveImage(r.image, o.output);
-    std::string png = o.png.empty() ? replaceExtension(o.output, ".png") : o.png;
     if (png != o.output) saveImage(r.image, png, o.exposure);
     if (!o.log.empty()) writeCurve(o.log, r.stats);
-    if (!o.stats.empty()) writeStats(o.stats, o, scene, r.stats, pathTracerParams(scene, st));
+    if (!o.stats.empty()) writeStats(o.stats, o, st, scene, r.stats, pathTracerParams(scene, st));
     const RenderStats& s = r.stats;
-    std::printf("%s: %s %dx%d, %u %s in %.2f s, %.2f Mrays/s, %llu NaN/Inf dropped -> %s\n",
-                o.scene.spec.c_str(), o.algorithm.c_str(), scene.camera.width, scene.camera.height, s.iterations,
-                s.mapping.empty() ? "iterations" : "frames",
-                s.seconds, s.raysPerSecond() * 1e-6, (unsigned long long)s.droppedSamples, o.output.c_str());
+    std::printf("%s: %s%s%s %dx%d on %s, %u %s in %.2f s, %.2f Mrays/s, %llu NaN/Inf dropped -> %s\n",
+                o.scene.spec.c_str(), nameOf(algorithmOf(st)), st.mapping.id == Mapping::None ? "" : " mapping ",
+                nameOf(st.mapping.id), scene.camera.width, scene.camera.height, s.device.c_str(), s.iterations,
+                s.mapping.empty() ? "iterations" : "frames", s.seconds, s.raysPerSecond() * 1e-6,
+                (unsigned long long)s.droppedSamples, o.output.c_str());
     if (!s.mapping.empty()) std::printf("%s", formatMappingStats(s.mapping).c_str());
     if (!s.curve.empty()) std::printf("  final RMSE vs reference: %.6g\n", s.curve.back().rmse);
 }
@@ -155,7 +174,9 @@ void addRenderCommand(CLI::App& app, RenderOptions& o) {
     cmd->add_option("scene", o.scene.spec, "Scene file (.obj, .ply, .xml) or built-in name (smallvcm:0..3, furnace:A)")
         ->required();
     cmd->add_option("--algo", o.algorithm,
-                    "Algorithm: pt (path tracing), eye (eye-light preview), lt, bpt, lvc-bpt, ppm, sppm, pbpm, vcm");
+                    "Algorithm: pt (path tracing), eye (eye-light preview), lt, bpt, lvc-bpt, ppm, sppm, pbpm, vcm "
+                    "(default: the mapping's, else pt; `raylab list` shows the catalog)");
+    cmd->add_option("--device", o.device, "Device: cpu or cuda (a GPU; raylab built with nvcc)");
     cmd->add_option("--radius", o.radius,
                     "Initial merge radius, fraction of the scene's bounding-sphere radius");
     cmd->add_option("--alpha", o.alpha, "Radius reduction alpha (r_i = r_0 / (i+1)^((1-alpha)/2))");
@@ -163,9 +184,7 @@ void addRenderCommand(CLI::App& app, RenderOptions& o) {
                     "Photon search: full, stochastic-rectified, stochastic-original, kdtree");
     cmd->add_option("--photon-query", o.photonQuery, "Photon query: naive or while");
     cmd->add_option("--mapping", o.mapping,
-                    "Wide-SIMD mapping (docs/mappings.md). pt: naive-mk, naive-sk, regeneration-mk, regeneration-sk, "
-                    "streaming-mk; bpt: naive-bpt, streaming-bpt, multi-bpt; lvc-bpt: lvc-bpt-sk, lvc-bpt-mk; "
-                    "ppm, sppm, pbpm: the algorithm's name; vcm: vcm-sk, vcm-mk");
+                    "Wide-SIMD mapping (docs/mappings.md; it implies its --algo): " + mappingNamesOf());
     cmd->add_option("--kernels", o.kernels,
                     "Kernels per step of regeneration-mk / streaming-mk: 1, 2, 3 (4: streaming-mk)");
     cmd->add_option("--paths-per-frame", o.pathsPerFrame, "Paths per frame of a mapping (default: one per pixel)");

@@ -10,13 +10,9 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
-#include "accel/embree_tracer.h"
 #include "core/parallel.h"
-#include "render/renderer.h"
-#include "rte/rte_accel.h"
 #include "rte/rte_report.h"
-#include "rte/rte_validate.h"
-#include "rte/rte_workload.h"
+#include "rte/rte_simulation.h"
 #include "scene/scene.h"
 #include "tools/commands.h"
 
@@ -37,7 +33,7 @@ struct RteArgs {
     std::vector<std::pair<CLI::Option*, std::function<void(RteConfig&)>>> overrides;
 };
 
-RteAccelKind parseAccel(const std::string& s) {
+RteAccelKind parseRteAccel(const std::string& s) {
     for (RteAccelKind k : {RteAccelKind::BKd, RteAccelKind::NodeBvh, RteAccelKind::ChildBvh})
         if (s == rteAccelName(k)) return k;
     throw std::invalid_argument("--accel '" + s + "': expected bkd, node-bvh or child-bvh");
@@ -59,70 +55,39 @@ RteConfig makeConfig(const RteArgs& a) {
     return c;
 }
 
-double secondsSince(std::chrono::steady_clock::time_point t) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-}
-
 void runRte(const RteArgs& a) {
-    RteWorkloadOptions wo;
-    if (a.workload != "ao16" && a.workload != "pt")
-        throw std::invalid_argument("--workload '" + a.workload + "': expected ao16 or pt");
+    RteSimulationOptions so;
+    so.workload = a.workload;
     if (a.shader == "tail")
-        wo.shader = RteShader::TailRecursive;
+        so.workloadOptions.shader = RteShader::TailRecursive;
     else if (a.shader == "continuation")
-        wo.shader = RteShader::Continuation;
+        so.workloadOptions.shader = RteShader::Continuation;
     else
         throw std::invalid_argument("--shader '" + a.shader + "': expected tail or continuation");
-    const RteAccelKind kind = parseAccel(a.accel);
-    const RteConfig cfg = makeConfig(a);
+    so.accel = parseRteAccel(a.accel);
+    so.config = makeConfig(a);
+    so.workloadOptions.seed = a.seed, so.workloadOptions.spp = a.spp, so.workloadOptions.aoRadius = a.aoRadius;
+    so.workloadOptions.maxDepth = a.maxDepth;
+    if (a.workload != "ao16" && a.workload != "pt")
+        throw std::invalid_argument("--workload '" + a.workload + "': expected ao16 or pt");
     ThreadLimit limit(a.threads);
 
     Scene scene;
     loadSceneForCommand(a.scene, scene, /*defaultSunIfUnlit=*/a.workload == "pt");
-    const SceneView view = scene.view();
-    if (view.numSpheres > 0)
-        throw std::invalid_argument("the RTE unit intersects triangles only; " + a.scene.spec + " has " +
-                                    std::to_string(view.numSpheres) + " sphere(s)");
-    if (view.numTriangles == 0) throw std::invalid_argument(a.scene.spec + ": the scene has no triangles");
-    wo.seed = a.seed, wo.spp = a.spp, wo.aoRadius = a.aoRadius;
-    RenderSettings rs;
-    rs.maxDepth = a.maxDepth;
-    wo.maxDepth = pathTracerParams(scene, rs).maxDepth;
-
-    auto t0 = std::chrono::steady_clock::now();
-    const RteAccel accel = buildRteAccel(view, kind, rteBuildOptionsFor(cfg));
-    const double buildSeconds = secondsSince(t0);
-
-    std::unique_ptr<RteShadingWorkload> workload = makeRteWorkload(a.workload, view, wo);
-    RteUnit unit(accel, cfg);
-    t0 = std::chrono::steady_clock::now();
-    runRteWorkload(unit, *workload);
-    const double simSeconds = secondsSince(t0);
-    const RteStats& st = unit.stats();
-
-    // Validation after the run, in parallel: every ray against Embree; the image
-    // against the same shading with an immediate ray caster.
-    t0 = std::chrono::steady_clock::now();
-    EmbreeScene embree(view);
-    RteValidation v = validateRteRays(view, embree.tracer(), accel, workload->rays(), workload->hits());
-    std::unique_ptr<RteShadingWorkload> software = makeRteWorkload(a.workload, view, [&] {
-        RteWorkloadOptions o = wo;
-        o.record = false;
-        return o;
-    }());
-    software->runImmediate(accel);
-    const Image image = workload->image();
-    // AO sums integers: bitwise. pt sums a pixel's contributions (tail) or paths (spp > 1) in
-    // arrival order, which differs from the immediate caster's: allow the double-sum rounding.
-    const float tolerance = a.workload == "pt" ? 1e-5f : 0.f;
-    const uint64_t differing = countDifferingPixels(image, software->image(), tolerance);
-    const double validateSeconds = secondsSince(t0);
-
+    scene.name = a.scene.spec;
+    const RteSimulationResult r = simulateRte(scene, so);
+    const RteStats& st = r.stats;
+    const RteConfig& cfg = so.config;
+    const RteValidation& v = r.validation;
+    const RteWorkloadOptions& wo = so.workloadOptions;
+    const RteAccelKind kind = so.accel;
+    const uint64_t differing = r.differingPixels;
+    const double simSeconds = r.simSeconds;
     const double raysPerHostSecond = simSeconds > 0 ? double(st.rays) / simSeconds : 0.0;
     const double cyclesPerHostSecond = simSeconds > 0 ? double(st.cycles) / simSeconds : 0.0;
     std::printf("raylab rte: %s, %s, %s shader, %s, treelets %s, L2 %s, %dx%d, %u spp\n", a.scene.spec.c_str(),
                 a.workload.c_str(), rteShaderName(wo.shader), rteAccelName(kind), cfg.treelets ? "on" : "off",
-                cfg.l2 ? "on" : "off", int(workload->width()), int(workload->height()), wo.spp);
+                cfg.l2 ? "on" : "off", int(r.width), int(r.height), wo.spp);
     char speed[128];
     std::snprintf(speed, sizeof speed, "%.3g rays/s, %.3g cycles/s (%.2f s)", raysPerHostSecond, cyclesPerHostSecond,
                   simSeconds);
@@ -149,23 +114,23 @@ void runRte(const RteArgs& a) {
         j["sim_rays_per_host_s"] = raysPerHostSecond;
         j["sim_cycles_per_host_s"] = cyclesPerHostSecond;
         j["sim_host_seconds"] = simSeconds;
-        j["build_host_seconds"] = buildSeconds;
-        j["validate_host_seconds"] = validateSeconds;
+        j["build_host_seconds"] = r.buildSeconds;
+        j["validate_host_seconds"] = r.validateSeconds;
         j["config"] = nlohmann::json::parse(rteConfigJson(cfg));
         j["scene"] = a.scene.spec;
-        j["triangles"] = view.numTriangles;
-        j["accel_nodes"] = accel.numNodes;
-        j["accel_bytes"] = accel.bytes.size();
-        j["treelets"] = accel.treeletBytes.size();
+        j["triangles"] = r.triangles;
+        j["accel_nodes"] = r.accelNodes;
+        j["accel_bytes"] = r.accelBytes;
+        j["treelets"] = r.treelets;
         j["options"] = {{"workload", a.workload}, {"shader", rteShaderName(wo.shader)},
-                        {"accel", rteAccelName(kind)},  {"width", workload->width()},
-                        {"height", workload->height()}, {"spp", wo.spp},
-                        {"seed", wo.seed},              {"ao_radius", wo.aoRadius},
-                        {"max_depth", wo.maxDepth},     {"dropped_contributions", workload->droppedContributions()}};
+                        {"accel", rteAccelName(kind)}, {"width", r.width},
+                        {"height", r.height},          {"spp", wo.spp},
+                        {"seed", wo.seed},             {"ao_radius", wo.aoRadius},
+                        {"max_depth", r.maxDepth},     {"dropped_contributions", r.droppedContributions}};
         std::ofstream f(a.json);
         if (!(f << j.dump(2) << "\n")) throw std::runtime_error("cannot write " + a.json);
     }
-    if (!a.output.empty()) saveImage(image, a.output);
+    if (!a.output.empty()) saveImage(r.image, a.output);
     if (v.mismatches > 0 || v.referenceMismatches > 0 || differing > 0)
         throw std::runtime_error("validation failed: " + std::to_string(v.mismatches) + " rays differ from Embree, " +
                                  std::to_string(v.referenceMismatches) + " from the reference traversal, " +

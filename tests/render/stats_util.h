@@ -10,7 +10,8 @@
 
 #include "core/image.h"
 #include "core/parallel.h"
-#include "render/path_tracer.h"
+#include "render/integrator.h"
+#include "render/integrators/path_tracer.h"
 
 namespace rl {
 
@@ -74,7 +75,8 @@ class PixelMoments {
    public:
     PixelMoments(int width, int height)
         : width_(width), height_(height), sum_(size_t(width) * height * 3, 0.0), sum2_(sum_.size(), 0.0) {}
-    void add(const std::vector<float>& frame) {
+    template <class T>
+    void add(const std::vector<T>& frame) {
         for (size_t i = 0; i < sum_.size(); ++i) {
             sum_[i] += frame[i];
             sum2_[i] += double(frame[i]) * frame[i];
@@ -175,5 +177,40 @@ inline BlockTestResult blockZTest(const std::vector<double>& meanA, const std::v
             }
     return r;
 }
+
+// Single iterations of an integrator of the catalog, each into a film of its own, as the estimator tests
+// sample them (iteration-based integrators only: a PT mapping's frames continue the film's path count).
+class IterationRenderer {
+   public:
+    IterationRenderer(const Scene& scene, const RenderSettings& st)
+        : width_(scene.camera.width), height_(scene.camera.height), integrator_(prepared(scene, st)) {}
+    int width() const { return width_; }
+    int height() const { return height_; }
+    // Iteration `it` alone (width * height * 3); its per-iteration figures when the integrator reports them.
+    BidirIterationStats iterate(uint32_t it, std::vector<float>& frame) {
+        Film film(width_, height_);
+        const size_t before = stats_.bidir.size();
+        integrator_->iterate(it, film, stats_);
+        integrator_->syncFilm(film);
+        ++stats_.iterations;
+        frame.assign(film.sum.begin(), film.sum.end());  // a float added to 0.0 is exact
+        return stats_.bidir.size() > before ? stats_.bidir.back() : BidirIterationStats{};
+    }
+    MappingStats mappingStats() const {
+        RenderStats s = stats_;
+        integrator_->finish(s);
+        return s.mapping;
+    }
+
+   private:
+    static std::unique_ptr<Integrator> prepared(const Scene& scene, RenderSettings st) {
+        if (!st.iterations && !(st.timeLimit > 0)) st.iterations = 1;  // the caller decides how many
+        validateSettings(st);
+        return makeIntegrator(scene, st);
+    }
+    int width_, height_;
+    std::unique_ptr<Integrator> integrator_;
+    RenderStats stats_;
+};
 
 }  // namespace rl

@@ -8,7 +8,7 @@
 
 #include "accel/embree_tracer.h"
 #include "core/log.h"
-#include "render/bidir/bidir_renderer.h"
+#include "render/driver/driver.h"
 #include "scene/scene_loader.h"
 #include "stats_util.h"
 
@@ -27,7 +27,7 @@ Scene smallScene(const std::string& spec, int size = kSize) {
 // Per-pixel mean and variance of the mean over `iterations` independent iterations.
 PixelEstimate bidirEstimate(const Scene& s, RenderSettings st, uint32_t iterations) {
     st.threads = 0;
-    BidirRenderer r(s, st);
+    IterationRenderer r(s, st);
     PixelMoments moments(r.width(), r.height());
     std::vector<float> frame;
     for (uint32_t it = 0; it < iterations; ++it) {
@@ -59,7 +59,7 @@ void expectAgree(const PixelEstimate& a, const PixelEstimate& b, int block, cons
 
 RenderSettings algo(const std::string& name, uint32_t seed = 1) {
     RenderSettings st;
-    st.algorithm = name;
+    st.algorithm = parseAlgorithm(name);
     st.seed = seed;
     return st;
 }
@@ -143,7 +143,7 @@ TEST(Bidir, StatisticsAreReported) {
 TEST(Bidir, CacheOverflowIsCountedAndGrows) {
     Scene s = smallScene("smallvcm:1");
     RenderSettings st = algo("lvc-bpt");
-    BidirRenderer r(s, st);
+    IterationRenderer r(s, st);
     std::vector<float> frame;
     uint64_t dropped = 0;
     BidirIterationStats last;

@@ -10,7 +10,7 @@
 #include "accel/embree_tracer.h"
 #include "core/image.h"
 #include "core/log.h"
-#include "render/bidir/bidir_renderer.h"
+#include "render/driver/driver.h"
 #include "scene/scene_loader.h"
 #include "stats_util.h"
 
@@ -33,7 +33,7 @@ void expectConverges(const std::string& algorithm) {
     s.camera.width = s.camera.height = 64;
     static Image ref = ptReference(s, 2048);
     RenderSettings st;
-    st.algorithm = algorithm;
+    st.algorithm = parseAlgorithm(algorithm);
     st.iterations = 8;
     double early = diffImages(renderProgressive(s, st).image, ref).rmse;
     st.iterations = 128;
@@ -54,9 +54,9 @@ TEST(BidirConsistent, VcmAgreesWithSmallVcmReference) {
     Scene s = loadScene("smallvcm:1");
     ASSERT_EQ(ref.width, s.camera.width);
     RenderSettings st;
-    st.algorithm = "vcm";
+    st.algorithm = parseAlgorithm("vcm");
     st.maxDepth = 10;
-    BidirRenderer r(s, st);
+    IterationRenderer r(s, st);
     const uint32_t iterations = 16;
     PixelMoments moments(ref.width, ref.height);
     std::vector<float> frame;

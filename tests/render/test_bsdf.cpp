@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "../common/chi_square.h"
-#include "render/bsdf.h"
+#include "render/shading/bsdf.h"
 
 namespace rl {
 namespace {

@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "../common/chi_square.h"
-#include "render/lights.h"
+#include "render/shading/lights.h"
 #include "scene/distribution.h"
 
 using namespace rl;

@@ -11,7 +11,7 @@
 #include <stdexcept>
 
 #include "core/log.h"
-#include "render/renderer.h"
+#include "render/driver/driver.h"
 #include "scene/scene_loader.h"
 
 namespace rl {
@@ -28,10 +28,10 @@ const Case kCases[] = {{"naive-mk", 0},        {"naive-sk", 0},        {"regener
 RenderResult render(const Scene& s, const char* mapping, uint32_t kernels, uint64_t pathsPerFrame, uint32_t pool,
                     const char* accel = "bvh") {
     RenderSettings st;
-    st.accel = accel;
+    st.accel = parseAccel(accel);
     st.iterations = 3;
     st.seed = 11;
-    st.mapping.name = mapping ? mapping : "";
+    st.mapping.id = parseMapping(mapping ? mapping : "");
     st.mapping.kernels = kernels;
     st.mapping.pathsPerFrame = pathsPerFrame;
     st.mapping.poolSize = pool;
@@ -86,24 +86,23 @@ TEST(Mappings, MappingOfAnotherAlgorithmIsRejected) {
     s.camera.width = s.camera.height = 8;
     RenderSettings st;
     st.iterations = 1;
-    st.algorithm = "bpt";
-    st.mapping.name = "naive-mk";
+    st.algorithm = parseAlgorithm("bpt");
+    st.mapping.id = parseMapping("naive-mk");
     try {
         renderProgressive(s, st);
         FAIL() << "naive-mk accepted for --algo bpt";
     } catch (const std::invalid_argument& e) {
         EXPECT_NE(std::string(e.what()).find("maps --algo pt, not --algo bpt"), std::string::npos) << e.what();
     }
-    st.algorithm = "pt";
-    st.mapping.name = "streaming-bpt-nonexistent";
-    EXPECT_THROW(renderProgressive(s, st), std::invalid_argument);
-    st.mapping.name = "naive-mk";
+    st.algorithm = parseAlgorithm("pt");
+    EXPECT_THROW(parseMapping("streaming-bpt-nonexistent"), std::invalid_argument);
+    st.mapping.id = parseMapping("naive-mk");
     st.mapping.kernels = 2;  // --kernels belongs to regeneration-mk and streaming-mk
     EXPECT_THROW(renderProgressive(s, st), std::invalid_argument);
-    st.mapping.name = "streaming-mk";
+    st.mapping.id = parseMapping("streaming-mk");
     st.mapping.kernels = 5;
     EXPECT_THROW(renderProgressive(s, st), std::invalid_argument);
-    st.mapping.name = "regeneration-mk";
+    st.mapping.id = parseMapping("regeneration-mk");
     st.mapping.kernels = 4;  // the split-off ray cast exists for streaming-mk only
     EXPECT_THROW(renderProgressive(s, st), std::invalid_argument);
 }
@@ -127,9 +126,9 @@ TEST(Mappings, NaiveUtilizationFallsWithDepthAndRegenerationKeepsItUp) {
     Scene s = loadScene("furnace:0.5");
     s.camera.width = s.camera.height = 64;
     RenderSettings st;
-    st.accel = "bvh";
+    st.accel = parseAccel("bvh");
     st.iterations = 4;
-    st.mapping.name = "naive-mk";
+    st.mapping.id = parseMapping("naive-mk");
     const RenderResult naive = renderProgressive(s, st);
     const KernelStats& extend = kernelNamed(naive.stats.mapping, "extend");
     ASSERT_GE(extend.perStep.size(), 6u);
@@ -150,9 +149,9 @@ TEST(Mappings, NaiveUtilizationFallsWithDepthAndRegenerationKeepsItUp) {
     const double naiveUtil = KernelStats::utilization(extend.total);
     // With a pool much smaller than the frame, regeneration refills lanes until the queue runs dry.
     st.mapping.poolSize = 512;
-    st.mapping.name = "regeneration-mk";
+    st.mapping.id = parseMapping("regeneration-mk");
     const RenderResult regen = renderProgressive(s, st);
-    st.mapping.name = "streaming-mk";
+    st.mapping.id = parseMapping("streaming-mk");
     const RenderResult stream = renderProgressive(s, st);
     const double regenUtil = KernelStats::utilization(kernelNamed(regen.stats.mapping, "extend").total);
     const double streamUtil = KernelStats::utilization(kernelNamed(stream.stats.mapping, "extend").total);
@@ -165,7 +164,7 @@ TEST(Mappings, NaiveUtilizationFallsWithDepthAndRegenerationKeepsItUp) {
     // Path-state traffic: the multi-kernel mappings store and load it, the single-kernel ones keep it in registers.
     EXPECT_GT(extend.total.bytesLoaded, 0u);
     EXPECT_GT(extend.total.bytesStored, 0u);
-    st.mapping.name = "regeneration-sk";
+    st.mapping.id = parseMapping("regeneration-sk");
     const RenderResult sk = renderProgressive(s, st);
     EXPECT_EQ(kernelNamed(sk.stats.mapping, "path").total.bytesLoaded, 0u);
     EXPECT_EQ(kernelNamed(sk.stats.mapping, "path").launches, 4u);  // one launch per frame

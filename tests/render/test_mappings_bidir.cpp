@@ -11,7 +11,7 @@
 #include <stdexcept>
 
 #include "core/log.h"
-#include "render/renderer.h"
+#include "render/driver/driver.h"
 #include "scene/scene_loader.h"
 #include "stats_util.h"
 
@@ -20,11 +20,11 @@ namespace {
 
 RenderResult render(const Scene& s, const char* algo, const char* mapping, uint32_t pool = 0, uint32_t its = 3) {
     RenderSettings st;
-    st.algorithm = algo;
-    st.accel = "bvh";
+    st.algorithm = parseAlgorithm(algo);
+    st.accel = parseAccel("bvh");
     st.iterations = its;
     st.seed = 5;
-    st.mapping.name = mapping ? mapping : "";
+    st.mapping.id = parseMapping(mapping ? mapping : "");
     st.mapping.poolSize = pool;
     return renderProgressive(s, st);
 }
@@ -84,11 +84,11 @@ PixelEstimate seedEstimate(const Scene& s, const char* algo, const char* mapping
     std::vector<double> sum(n, 0.0), sum2(n, 0.0);
     for (uint32_t k = 0; k < renders; ++k) {
         RenderSettings st;
-        st.algorithm = algo;
-        st.accel = "bvh";
+        st.algorithm = parseAlgorithm(algo);
+        st.accel = parseAccel("bvh");
         st.iterations = 1;
         st.seed = first + k;
-        st.mapping.name = mapping ? mapping : "";
+        st.mapping.id = parseMapping(mapping ? mapping : "");
         const Image img = renderProgressive(s, st).image;
         for (size_t i = 0; i < n; ++i) sum[i] += img.rgb[i], sum2[i] += double(img.rgb[i]) * img.rgb[i];
     }
@@ -133,6 +133,15 @@ TEST(MappingsBidir, MultiKernelMappingsComputeTheReferenceEstimator) {
     }
 }
 
+void validateMapping(const char* algorithm, const char* mapping, uint32_t kernels) {
+    RenderSettings st;
+    st.algorithm = parseAlgorithm(algorithm);
+    st.mapping.id = parseMapping(mapping);
+    st.mapping.kernels = kernels;
+    st.iterations = 1;
+    validateSettings(st);
+}
+
 TEST(MappingsBidir, MappingOfAnotherAlgorithmIsRejected) {
     EXPECT_THROW(validateMapping("bpt", "vcm-sk", 0), std::invalid_argument);
     EXPECT_THROW(validateMapping("vcm", "naive-bpt", 0), std::invalid_argument);
@@ -144,9 +153,9 @@ TEST(MappingsBidir, MappingOfAnotherAlgorithmIsRejected) {
     s.camera.width = 16;
     s.camera.height = 16;
     RenderSettings st;
-    st.algorithm = "vcm";
+    st.algorithm = parseAlgorithm("vcm");
     st.iterations = 1;
-    st.mapping.name = "vcm-sk";
+    st.mapping.id = parseMapping("vcm-sk");
     st.mapping.pathsPerFrame = 100;  // a frame is one iteration of 256 paths
     EXPECT_THROW(renderProgressive(s, st), std::invalid_argument);
 }

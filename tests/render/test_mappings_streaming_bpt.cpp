@@ -10,8 +10,7 @@
 #include <vector>
 
 #include "core/log.h"
-#include "render/bidir/bidir_renderer.h"
-#include "render/mapping/streaming_bpt_renderer.h"
+#include "render/driver/driver.h"
 #include "scene/scene_loader.h"
 #include "stats_util.h"
 
@@ -30,15 +29,15 @@ Scene smallScene(const std::string& spec, int size = kSize) {
 
 RenderSettings bptSettings(uint32_t seed, const std::string& mapping = "", uint32_t pool = 0) {
     RenderSettings st;
-    st.algorithm = "bpt";
+    st.algorithm = parseAlgorithm("bpt");
     st.seed = seed;
-    st.mapping.name = mapping;
+    st.mapping.id = parseMapping(mapping);
     st.mapping.poolSize = pool;
     return st;
 }
 
 PixelEstimate bptEstimate(const Scene& s, const RenderSettings& st, uint32_t iterations) {
-    BidirRenderer r(s, st);
+    IterationRenderer r(s, st);
     PixelMoments m(r.width(), r.height());
     std::vector<float> frame;
     for (uint32_t it = 0; it < iterations; ++it) {
@@ -55,7 +54,7 @@ struct MappingRun {
 };
 
 MappingRun mappingRun(const Scene& s, const RenderSettings& st, uint32_t iterations) {
-    BptMappingRenderer r(s, st);
+    IterationRenderer r(s, st);
     PixelMoments all(r.width(), r.height()), even(r.width(), r.height()), odd(r.width(), r.height());
     std::vector<float> frame;
     for (uint32_t it = 0; it < iterations; ++it) {
@@ -63,7 +62,7 @@ MappingRun mappingRun(const Scene& s, const RenderSettings& st, uint32_t iterati
         all.add(frame);
         (it % 2 ? odd : even).add(frame);
     }
-    return {all.estimate(), even.estimate(), odd.estimate(), r.stats()};
+    return {all.estimate(), even.estimate(), odd.estimate(), r.mappingStats()};
 }
 
 BlockTestResult zTest(const PixelEstimate& a, const PixelEstimate& b) {
@@ -91,8 +90,8 @@ TEST(StreamingBptMapping, AgreesWithBpt) {
 // a sum of n non-negative terms in another order differs by at most (n - 1) 2^-24 of it, n < 4096 here.
 TEST(StreamingBptMapping, SameSeedIsBptSampleForSample) {
     Scene s = smallScene("smallvcm:1");
-    BidirRenderer ref(s, bptSettings(5));
-    BptMappingRenderer map(s, bptSettings(5, "streaming-bpt", kSize * kSize / 4));
+    IterationRenderer ref(s, bptSettings(5));
+    IterationRenderer map(s, bptSettings(5, "streaming-bpt", kSize * kSize / 4));
     std::vector<float> a, b;
     const double bound = 4096.0 * std::ldexp(1.0, -24);
     for (uint32_t it = 0; it < 4; ++it) {

@@ -11,7 +11,7 @@
 #include "core/image.h"
 #include "core/image_ops.h"
 #include "core/log.h"
-#include "render/renderer.h"
+#include "render/driver/driver.h"
 #include "scene/scene_loader.h"
 #include "stats_util.h"
 

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "core/log.h"
-#include "render/renderer.h"
+#include "render/driver/driver.h"
 #include "scene/scene_loader.h"
 #include "stats_util.h"
 
@@ -42,13 +42,13 @@ PairedDifference pairedDifference(const Scene& s, const std::string& grid, int s
     std::vector<double> d;
     for (int seed = 1; seed <= seeds; ++seed) {
         RenderSettings st;
-        st.algorithm = "ppm";
+        st.algorithm = parseAlgorithm("ppm");
         st.iterations = iterations;
         st.seed = uint32_t(seed);
         st.radius = 0.02f;  // many photons per cell, so the choice of one matters
-        st.photonGrid = "full";
+        st.photonGrid = parsePhotonGrid("full");
         double full = imageMean(renderProgressive(s, st).image);
-        st.photonGrid = grid;
+        st.photonGrid = parsePhotonGrid(grid);
         d.push_back(imageMean(renderProgressive(s, st).image) - full);
     }
     PairedDifference r;

@@ -8,10 +8,10 @@
 #include "core/rng.h"
 #include "core/sampling.h"
 #include "render/bidir/vcm_mis.h"
-#include "render/bsdf.h"
-#include "render/interaction.h"
-#include "render/lights.h"
-#include "render/path_tracer.h"
+#include "render/shading/bsdf.h"
+#include "render/shading/interaction.h"
+#include "render/shading/lights.h"
+#include "render/integrators/path_tracer.h"
 
 namespace rl {
 

@@ -1,5 +1,6 @@
 // Mappings of an algorithm onto wide-SIMD hardware (thesis chapter 4): their
-// names, settings and the SIMT statistics every back end reports for them.
+// settings and the SIMT statistics every back end reports for them (the names
+// and which algorithm each maps are the catalog's, render/catalog.h).
 // Host-only header (no kernel code): docs/mappings.md.
 #pragma once
 
@@ -8,33 +9,18 @@
 #include <utility>
 #include <vector>
 
+#include "render/catalog.h"
 #include "render/mapping/simt.h"
 
 namespace rl {
-
-struct MappingInfo {
-    const char* name;
-    const char* algorithm;  // the --algo it maps
-    const char* thesis;     // the thesis's algorithm name
-};
-
-// Every mapping; names are unique across algorithms.
-const std::vector<MappingInfo>& mappingCatalog();
-
-// Throws std::invalid_argument when `mapping` is unknown, belongs to another
-// --algo, or `kernels` (0: the default) is set where it does not apply or out of 1..3.
-void validateMapping(const std::string& algorithm, const std::string& mapping, uint32_t kernels);
-
-enum class PtMappingKind { NaiveMk, NaiveSk, RegenerationMk, RegenerationSk, StreamingMk };
-PtMappingKind ptMappingKind(const std::string& name);
 
 // Persistent lanes / path-state slots of the regeneration and streaming
 // mappings: an H100's resident threads (132 SMs x 2048).
 constexpr uint32_t kDefaultPoolSize = 132 * 2048;
 
 struct MappingConfig {
-    std::string name;            // empty: no mapping (the reference renderer)
-    uint32_t kernels = 0;        // regeneration-mk, streaming-mk: 1, 2 or 3 (0: 3, the thesis's pseudo-code)
+    Mapping id = Mapping::None;  // None: no mapping (the reference renderer)
+    uint32_t kernels = 0;        // regeneration-mk: 1, 2 or 3; streaming-mk: 1 to 4 (0: 3, the thesis's pseudo-code)
     uint64_t pathsPerFrame = 0;  // 0: one path per pixel
     uint32_t poolSize = 0;       // 0: kDefaultPoolSize, at most the paths per frame
 };

@@ -8,7 +8,7 @@
 
 #include <cstring>
 
-#include "render/path_tracer.h"
+#include "render/integrators/path_tracer.h"
 
 namespace rl {
 

@@ -7,7 +7,7 @@
 #include <stdexcept>
 
 #include "core/image.h"
-#include "render/renderer.h"
+#include "render/settings.h"
 #include "rte/rte_accel.h"
 #include "rte/rte_workload.h"
 #include "scene/scene.h"
@@ -17,7 +17,7 @@ namespace rl {
 
 namespace {
 
-RteAccelKind parseAccel(const std::string& name) {
+RteAccelKind parseRteAccel(const std::string& name) {
     if (name == "bkd") return RteAccelKind::BKd;
     if (name == "node-bvh") return RteAccelKind::NodeBvh;
     if (name == "child-bvh") return RteAccelKind::ChildBvh;
@@ -101,7 +101,7 @@ RteTbCase::RteTbCase(const RteTbOptions& options, const RteConfig& config) : imp
         throw std::invalid_argument("the RTE unit intersects triangles only; " + options.scene + " has " +
                                     std::to_string(m.view.numSpheres) + " sphere(s)");
 
-    m.accel = buildRteAccel(m.view, parseAccel(options.accel), rteBuildOptionsFor(config));
+    m.accel = buildRteAccel(m.view, parseRteAccel(options.accel), rteBuildOptionsFor(config));
 
     m.workloadOptions.shader = parseShader(options.shader);
     m.workloadOptions.seed = options.seed;

@@ -1,0 +1,29 @@
+// Parameters of the bidirectional algorithms (lt, bpt, lvc-bpt, ppm, sppm,
+// pbpm, vcm) shared by their reference integrator (bidir_integrator.cpp) and
+// their mappings (render/mapping/bidir, render/mapping/bpt), so that all
+// compute the same estimator. docs/bidirectional.md.
+#pragma once
+
+#include <cstdint>
+
+#include "render/bidir/vcm_common.h"
+#include "render/settings.h"
+
+namespace rl {
+
+// The parameters before any iteration (radius schedule not applied yet).
+VcmParams bidirBaseParams(const SceneView& view, const RenderSettings& st, uint32_t maxDepth);
+// The parameters of iteration `it`: radius r_i = baseRadius / (it + 1)^((1 - alpha) / 2) and the MIS factors.
+VcmParams bidirIterationParams(const VcmParams& base, float baseRadius, float alpha, uint32_t it);
+
+// Thesis Algorithm LVC-BPT, preparation: 10,000 light paths estimate the vertices per path (line 4101).
+constexpr uint32_t kLvcPreparationPaths = 10000;
+constexpr uint32_t kLvcPreparationIteration = 0xfffffff0u;  // a key no rendering iteration uses
+// The light vertex cache holds 10 % more than the estimate and grows by 10 % after an overflow.
+constexpr double kCacheHeadroom = 1.1;
+
+struct BidirTotals {
+    uint64_t rays = 0, shadowRays = 0, dropped = 0;
+};
+
+}  // namespace rl

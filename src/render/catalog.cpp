@@ -1,0 +1,205 @@
+// Name tables of the catalog (render/catalog.h).
+#include "render/catalog.h"
+
+#include <cstdio>
+
+#include "accel/accel_kind.h"
+#include "render/integrators/path_tracer.h"
+#include "render/photon/photon_search.h"
+
+namespace rl {
+
+namespace {
+
+constexpr uint32_t kernelBits(std::initializer_list<uint32_t> ks) {
+    uint32_t b = 0;
+    for (uint32_t k : ks) b |= 1u << k;
+    return b;
+}
+
+constexpr AlgorithmInfo kAlgorithms[] = {
+    {Algorithm::Pt, "pt", "path tracing with next-event estimation and MIS", kCpuAndCuda, false},
+    {Algorithm::Eye, "eye", "eye-light preview", kCpuOnly, false},
+    {Algorithm::Lt, "lt", "light tracing", kCpuOnly, true},
+    {Algorithm::Bpt, "bpt", "bidirectional path tracing", kCpuOnly, true},
+    {Algorithm::LvcBpt, "lvc-bpt", "light vertex cache BPT (thesis 4.4.3)", kCpuOnly, true},
+    {Algorithm::Ppm, "ppm", "progressive photon mapping", kCpuOnly, true},
+    {Algorithm::Sppm, "sppm", "stochastic progressive photon mapping", kCpuOnly, true},
+    {Algorithm::Pbpm, "pbpm", "progressive bidirectional photon mapping", kCpuOnly, true},
+    {Algorithm::Vcm, "vcm", "vertex connection and merging", kCpuOnly, true},
+};
+
+// StreamingPTmk's fourth configuration splits the ray cast off (thesis line 3781).
+constexpr MappingInfo kMappings[] = {
+    {Mapping::NaiveMk, "naive-mk", Algorithm::Pt, "NaivePTmk", MappingFamily::Pt, 0, kCpuAndCuda},
+    {Mapping::NaiveSk, "naive-sk", Algorithm::Pt, "NaivePTsk", MappingFamily::Pt, 0, kCpuAndCuda},
+    {Mapping::RegenerationMk, "regeneration-mk", Algorithm::Pt, "RegenerationPTmk", MappingFamily::Pt,
+     kernelBits({1, 2, 3}), kCpuAndCuda},
+    {Mapping::RegenerationSk, "regeneration-sk", Algorithm::Pt, "RegenerationPTsk", MappingFamily::Pt, 0,
+     kCpuAndCuda},
+    {Mapping::StreamingMk, "streaming-mk", Algorithm::Pt, "StreamingPTmk", MappingFamily::Pt,
+     kernelBits({1, 2, 3, 4}), kCpuAndCuda},
+    {Mapping::NaiveBpt, "naive-bpt", Algorithm::Bpt, "NaiveBPT", MappingFamily::Bidir, 0, kCpuAndCuda},
+    {Mapping::StreamingBpt, "streaming-bpt", Algorithm::Bpt, "StreamingBPT", MappingFamily::OwnBpt, 0, kCpuAndCuda},
+    {Mapping::MultiBpt, "multi-bpt", Algorithm::Bpt, "MultiBPT", MappingFamily::OwnBpt, 0, kCpuAndCuda},
+    {Mapping::LvcBptSk, "lvc-bpt-sk", Algorithm::LvcBpt, "LVC-BPTsk", MappingFamily::Bidir, 0, kCpuAndCuda},
+    {Mapping::LvcBptMk, "lvc-bpt-mk", Algorithm::LvcBpt, "LVC-BPTmk", MappingFamily::Bidir, 0, kCpuAndCuda},
+    {Mapping::Ppm, "ppm", Algorithm::Ppm, "PPM (single kernel)", MappingFamily::Bidir, 0, kCpuAndCuda},
+    {Mapping::Sppm, "sppm", Algorithm::Sppm, "SPPM (single kernel)", MappingFamily::Bidir, 0, kCpuAndCuda},
+    {Mapping::Pbpm, "pbpm", Algorithm::Pbpm, "PBPM (single kernel)", MappingFamily::Bidir, 0, kCpuAndCuda},
+    {Mapping::VcmSk, "vcm-sk", Algorithm::Vcm, "VCMsk", MappingFamily::Bidir, 0, kCpuAndCuda},
+    {Mapping::VcmMk, "vcm-mk", Algorithm::Vcm, "VCMmk", MappingFamily::Bidir, 0, kCpuAndCuda},
+};
+
+constexpr NamedValue<PhotonGridType> kGrids[] = {
+    {PhotonGridType::Full, "full", "Full Hash Grid (thesis Algorithm 1)"},
+    {PhotonGridType::StochasticRectified, "stochastic-rectified", "rectified stochastic hash grid (thesis 4.5.3)"},
+    {PhotonGridType::StochasticOriginal, "stochastic-original", "original stochastic hash grid (biased)"},
+    {PhotonGridType::KdTree, "kdtree", "point kd-tree"},
+};
+constexpr NamedValue<PhotonQueryMode> kQueries[] = {
+    {PhotonQueryMode::Naive, "naive", "visit every cell of the query box"},
+    {PhotonQueryMode::While, "while", "one loop over cells and photons (thesis 4.5.2)"},
+};
+constexpr NamedValue<Accel> kAccels[] = {
+    {Accel::Embree, "embree", "Embree 3"},
+    {Accel::Bvh, "bvh", "raylab's own 8-wide BVH (the CUDA back end's)"},
+};
+constexpr NamedValue<Device> kDevices[] = {
+    {Device::Cpu, "cpu", "TBB threads; a SIMT warp is 32 lanes in lock step"},
+    {Device::Cuda, "cuda", "an NVIDIA GPU (raylab built with nvcc)"},
+};
+constexpr NamedValue<MisHeuristic> kMis[] = {
+    {MisHeuristic::Power, "power", "power heuristic (beta 2)"},
+    {MisHeuristic::Balance, "balance", "balance heuristic"},
+};
+
+template <class Row>
+std::string joinNames(std::span<const Row> rows) {
+    std::string s;
+    for (const Row& r : rows) s += (s.empty() ? "" : ", ") + std::string(r.name);
+    return s;
+}
+
+template <class Row>
+const Row* findName(std::span<const Row> rows, std::string_view name) {
+    for (const Row& r : rows)
+        if (name == r.name) return &r;
+    return nullptr;
+}
+
+template <class Row>
+[[noreturn]] void unknownName(std::span<const Row> rows, std::string_view name, std::string_view option) {
+    throw std::invalid_argument(std::string(option) + " '" + std::string(name) + "': expected one of " +
+                                joinNames(rows));
+}
+
+template <class E>
+E parseValue(std::span<const NamedValue<E>> rows, std::string_view name, std::string_view option) {
+    if (const NamedValue<E>* r = findName(rows, name)) return r->value;
+    unknownName(rows, name, option);
+}
+
+template <class E>
+const char* valueName(std::span<const NamedValue<E>> rows, E v) {
+    for (const NamedValue<E>& r : rows)
+        if (r.value == v) return r.name;
+    return "?";
+}
+
+std::string devicesText(uint32_t devices) {
+    std::string s;
+    for (const NamedValue<Device>& d : kDevices)
+        if (devices & deviceBit(d.value)) s += (s.empty() ? "" : " ") + std::string(d.name);
+    return s;
+}
+
+}  // namespace
+
+std::span<const AlgorithmInfo> algorithmCatalog() { return kAlgorithms; }
+std::span<const MappingInfo> mappingCatalog() { return kMappings; }
+std::span<const NamedValue<PhotonGridType>> photonGridNames() { return kGrids; }
+std::span<const NamedValue<PhotonQueryMode>> photonQueryNames() { return kQueries; }
+std::span<const NamedValue<Accel>> accelNames() { return kAccels; }
+std::span<const NamedValue<Device>> deviceNames() { return kDevices; }
+std::span<const NamedValue<MisHeuristic>> misNames() { return kMis; }
+
+const AlgorithmInfo& info(Algorithm a) {
+    for (const AlgorithmInfo& r : kAlgorithms)
+        if (r.id == a) return r;
+    throw std::invalid_argument("unknown algorithm " + std::to_string(uint32_t(a)));
+}
+
+const MappingInfo& info(Mapping m) {
+    for (const MappingInfo& r : kMappings)
+        if (r.id == m) return r;
+    throw std::invalid_argument("no mapping " + std::to_string(uint32_t(m)) + " in the catalog");
+}
+
+const char* nameOf(Algorithm a) { return info(a).name; }
+const char* nameOf(Mapping m) { return m == Mapping::None ? "" : info(m).name; }
+const char* nameOf(PhotonGridType g) { return valueName<PhotonGridType>(kGrids, g); }
+const char* nameOf(PhotonQueryMode q) { return valueName<PhotonQueryMode>(kQueries, q); }
+const char* nameOf(Accel a) { return valueName<Accel>(kAccels, a); }
+const char* nameOf(Device d) { return valueName<Device>(kDevices, d); }
+const char* nameOf(MisHeuristic h) { return valueName<MisHeuristic>(kMis, h); }
+
+Algorithm parseAlgorithm(std::string_view name, std::string_view option) {
+    if (const AlgorithmInfo* r = findName<AlgorithmInfo>(kAlgorithms, name)) return r->id;
+    unknownName<AlgorithmInfo>(kAlgorithms, name, option);
+}
+
+Mapping parseMapping(std::string_view name, std::string_view option) {
+    if (name.empty()) return Mapping::None;
+    if (const MappingInfo* r = findName<MappingInfo>(kMappings, name)) return r->id;
+    unknownName<MappingInfo>(kMappings, name, option);
+}
+
+PhotonGridType parsePhotonGrid(std::string_view n, std::string_view o) { return parseValue<PhotonGridType>(kGrids, n, o); }
+PhotonQueryMode parsePhotonQuery(std::string_view n, std::string_view o) {
+    return parseValue<PhotonQueryMode>(kQueries, n, o);
+}
+Accel parseAccel(std::string_view n, std::string_view o) { return parseValue<Accel>(kAccels, n, o); }
+Device parseDevice(std::string_view n, std::string_view o) { return parseValue<Device>(kDevices, n, o); }
+MisHeuristic parseMis(std::string_view n, std::string_view o) { return parseValue<MisHeuristic>(kMis, n, o); }
+
+std::string mappingNamesOf(const Algorithm* a) {
+    std::string s;
+    for (const MappingInfo& m : kMappings)
+        if (!a || m.algorithm == *a) s += (s.empty() ? "" : ", ") + std::string(m.name);
+    return s.empty() ? "none" : s;
+}
+
+std::string formatCatalog() {
+    std::string o;
+    char line[256];
+    o += "algorithms (--algo; devices of the reference renderer):\n";
+    for (const AlgorithmInfo& a : kAlgorithms) {
+        std::snprintf(line, sizeof line, "  %-9s %-48s %s\n", a.name, a.help, devicesText(a.devices).c_str());
+        o += line;
+    }
+    o += "mappings (--mapping; a mapping implies its --algo):\n";
+    for (const MappingInfo& m : kMappings) {
+        std::string kernels;
+        for (uint32_t k = 1; k < 32; ++k)
+            if (m.kernelConfigs & (1u << k)) kernels += (kernels.empty() ? "--kernels " : "|") + std::to_string(k);
+        std::snprintf(line, sizeof line, "  %-16s %-8s %-21s %-18s %s\n", m.name, nameOf(m.algorithm), m.thesis,
+                      kernels.c_str(), devicesText(m.devices).c_str());
+        o += line;
+    }
+    auto table = [&](const char* title, auto rows) {
+        o += title;
+        for (const auto& r : rows) {
+            std::snprintf(line, sizeof line, "  %-21s %s\n", r.name, r.help);
+            o += line;
+        }
+    };
+    table("photon searches (--photon-grid):\n", photonGridNames());
+    table("photon queries (--photon-query):\n", photonQueryNames());
+    table("ray casters (--accel):\n", accelNames());
+    table("devices (--device):\n", deviceNames());
+    table("MIS heuristics (--mis):\n", misNames());
+    return o;
+}
+
+}  // namespace rl

@@ -1,0 +1,65 @@
+// The progressive driver (render/driver/driver.h).
+#include "render/driver/driver.h"
+
+#include <chrono>
+#include <string>
+
+#include "core/parallel.h"
+
+namespace rl {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+constexpr double kFirstRmseSample = 0.05;  // seconds; then every x1.25 (log-spaced, thesis 4.7)
+constexpr double kRmseSampleGrowth = 1.25;
+
+}  // namespace
+
+RenderResult renderProgressive(const Scene& scene, const RenderSettings& st, const ProgressCallback& progress) {
+    validateSettings(st);
+    const int width = scene.camera.width, height = scene.camera.height;
+    if (st.reference && (st.reference->width != width || st.reference->height != height))
+        throw std::invalid_argument("reference image is " + std::to_string(st.reference->width) + "x" +
+                                    std::to_string(st.reference->height) + ", the render " + std::to_string(width) +
+                                    "x" + std::to_string(height));
+    ThreadLimit limit(st.threads);
+    RenderResult result;
+    RenderStats& stats = result.stats;
+    auto t0 = Clock::now();
+    std::unique_ptr<Integrator> integrator = makeIntegrator(scene, st);
+    stats.prepareSeconds = since(t0);
+    if (stats.device.empty())
+        stats.device = "cpu: " + std::to_string(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)) + " threads";
+
+    Film film(width, height);
+    const uint64_t targetPaths = uint64_t(st.iterations) * film.pixels();  // 0: until the time limit
+    auto rmseNow = [&]() {
+        integrator->syncFilm(film);
+        return diffImages(film.resolve(), *st.reference).rmse;
+    };
+    double nextSample = kFirstRmseSample, rendering = 0.0;
+    for (uint32_t it = 0;; ++it) {
+        if (targetPaths ? film.paths >= targetPaths : rendering >= st.timeLimit) break;
+        t0 = Clock::now();
+        integrator->iterate(it, film, stats);
+        rendering += since(t0);
+        stats.iterations = it + 1;
+        stats.seconds = rendering;
+        if (st.reference && rendering >= nextSample) {
+            stats.curve.push_back({rendering, stats.iterations, rmseNow()});
+            while (nextSample <= rendering) nextSample *= kRmseSampleGrowth;
+        }
+        if (progress) progress(stats, st);
+    }
+    integrator->syncFilm(film);
+    result.image = film.resolve();
+    if (st.reference && (stats.curve.empty() || stats.curve.back().iterations != stats.iterations))
+        stats.curve.push_back({rendering, stats.iterations, diffImages(result.image, *st.reference).rmse});
+    integrator->finish(stats);
+    return result;
+}
+
+}  // namespace rl

@@ -1,0 +1,34 @@
+// Settings of the BPT mappings shared by the CPU and CUDA back ends (no TBB, no CUDA headers).
+#pragma once
+
+#include <algorithm>
+
+#include "render/bidir/vcm_common.h"
+#include "render/settings.h"
+
+namespace rl {
+
+// --algo bpt's parameters (bidir_renderer.cpp, BidirMode::Bpt: connections, no merging).
+inline VcmParams bptParams(const SceneView& v, const RenderSettings& st, uint32_t maxDepth) {
+    VcmParams p;
+    p.mode = BidirMode::Bpt;
+    p.heuristic = st.heuristic;
+    p.maxDepth = maxDepth;
+    p.seed = st.seed;
+    p.useVC = true;
+    p.useVM = false;
+    p.numLightPaths = float(v.camera.width) * float(v.camera.height);
+    p.pixelsPerUnitArea = p.numLightPaths / v.camera.imagePlaneArea();
+    return p;
+}
+
+// Thread pool size of a BPT mapping: --pool-size (default an H100's resident threads), whole warps, at most
+// the pairs of a frame rounded up to a warp.
+inline uint32_t bptPoolSize(const MappingConfig& c, uint32_t pairs) {
+    uint64_t pool = c.poolSize ? c.poolSize : kDefaultPoolSize;
+    const uint64_t cap = (uint64_t(pairs) + kWarpSize - 1) / kWarpSize * kWarpSize;
+    pool = std::min<uint64_t>(pool, cap);
+    return uint32_t((pool + kWarpSize - 1) / kWarpSize * kWarpSize);
+}
+
+}  // namespace rl

@@ -1,0 +1,91 @@
+// The resolved PT mapping settings and the SIMT statistics table (render/mapping/mapping.h).
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+
+#include "render/mapping/mapping.h"
+
+namespace rl {
+
+MappingConfig resolvePtMapping(const MappingConfig& c, uint64_t pixels) {
+    if (info(c.id).family != MappingFamily::Pt)
+        throw std::invalid_argument(std::string("not a PT mapping: '") + nameOf(c.id) + "'");
+    MappingConfig r = c;
+    if (!r.kernels) r.kernels = 3;
+    if (!r.pathsPerFrame) r.pathsPerFrame = pixels;
+    // Path indices within a frame are 32-bit, kNoPath excluded; slot arrays index with 32 bits too.
+    if (r.pathsPerFrame >= (uint64_t(1) << 31)) throw std::invalid_argument("--paths-per-frame must be below 2^31");
+    if (!r.poolSize) r.poolSize = kDefaultPoolSize;
+    // Whole warps, no more than a frame's paths need.
+    uint64_t cap = (r.pathsPerFrame + kWarpSize - 1) / kWarpSize * kWarpSize;
+    if (r.poolSize > cap) r.poolSize = uint32_t(cap);
+    r.poolSize = (r.poolSize + kWarpSize - 1) / kWarpSize * kWarpSize;
+    return r;
+}
+
+static std::string bytes(double b) {
+    char buf[32];
+    if (b >= 1 << 30)
+        std::snprintf(buf, sizeof buf, "%.2f GiB", b / (1 << 30));
+    else if (b >= 1 << 20)
+        std::snprintf(buf, sizeof buf, "%.2f MiB", b / (1 << 20));
+    else
+        std::snprintf(buf, sizeof buf, "%.1f KiB", b / 1024);
+    return buf;
+}
+
+std::string formatMappingStats(const MappingStats& s) {
+    std::string o;
+    char line[256];
+    const bool pooled = s.mapping.rfind("naive", 0) != 0 || s.mapping == "naive-bpt";  // naive PT: a lane per path
+    std::snprintf(line, sizeof line, "mapping %s (%u kernel%s), %llu paths/frame, %llu lanes, %llu frames\n",
+                  s.mapping.c_str(), s.kernelCount, s.kernelCount == 1 ? "" : "s", (unsigned long long)s.pathsPerFrame,
+                  (unsigned long long)(pooled ? s.poolSize : s.pathsPerFrame), (unsigned long long)s.frames);
+    o += line;
+    std::snprintf(line, sizeof line, "  %-26s %9s %10s %10s %14s %14s\n", "kernel", "launches", "lane util",
+                  "occupancy", "loaded/frame", "stored/frame");
+    o += line;
+    const double frames = s.frames ? double(s.frames) : 1.0;
+    for (const KernelStats& k : s.kernels) {
+        std::snprintf(line, sizeof line, "  %-26s %9llu %9.1f%% %9.1f%% %14s %14s\n", k.name.c_str(),
+                      (unsigned long long)k.launches, 100 * KernelStats::utilization(k.total),
+                      100 * KernelStats::occupancy(k.total), bytes(k.total.bytesLoaded / frames).c_str(),
+                      bytes(k.total.bytesStored / frames).c_str());
+        o += line;
+        std::string steps = "    utilization by step:";
+        for (size_t i = 0; i < k.perStep.size() && i < 12; ++i) {
+            std::snprintf(line, sizeof line, " %.0f%%", 100 * KernelStats::utilization(k.perStep[i]));
+            steps += line;
+        }
+        if (k.perStep.size() > 12) steps += " ...";
+        o += steps + "\n";
+    }
+    if (!s.liveAfterStep.empty()) {
+        std::string q = "  paths in flight after each step (per frame):";
+        for (size_t i = 0; i < s.liveAfterStep.size() && i < 12; ++i) {
+            std::snprintf(line, sizeof line, " %.0f", s.liveAfterStep[i] / frames);
+            q += line;
+        }
+        if (s.liveAfterStep.size() > 12) q += " ...";
+        o += q + "\n";
+    }
+    if (!s.connectionStages.empty()) {  // streaming-bpt's 60 % rule
+        double lo = 1.0;
+        size_t drains = 0;
+        for (const auto& c : s.connectionStages) {
+            if (c.second)
+                ++drains;
+            else if (c.first < lo)
+                lo = c.first;
+        }
+        std::snprintf(line, sizeof line, "  connection stages: %zu (%zu draining), min terminated fraction %.1f%%\n",
+                      s.connectionStages.size(), drains, 100 * lo);
+        o += line;
+    }
+    o += "  memory:";
+    for (const auto& m : s.memory) o += " " + m.first + " " + bytes(double(m.second)) + ";";
+    o += " total " + bytes(double(s.memoryBytes)) + "\n";
+    return o;
+}
+
+}  // namespace rl

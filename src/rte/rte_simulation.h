@@ -1,0 +1,51 @@
+// One run of the ray traversal engine simulator (thesis chapter 3): a shading
+// workload (ao16 | pt) through the cycle-level unit over an acceleration
+// structure in the RTE's byte layout, then the validation of every ray against
+// Embree and of the image against the same shading with an immediate ray
+// caster. `raylab rte` and the public API (include/raylab/raylab.h) call it.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "core/image.h"
+#include "rte/rte_accel.h"
+#include "rte/rte_config.h"
+#include "rte/rte_unit.h"
+#include "rte/rte_validate.h"
+#include "rte/rte_workload.h"
+#include "scene/scene.h"
+
+namespace rl {
+
+struct RteSimulationOptions {
+    std::string workload = "ao16";  // ao16 | pt
+    RteAccelKind accel = RteAccelKind::BKd;
+    RteConfig config;                    // the thesis's unit by default (rte_config.h)
+    // Shader, seed, spp, AO radius; pt's maxDepth 0: the scene's, else kDefaultMaxDepth (as `raylab render`).
+    RteWorkloadOptions workloadOptions = [] {
+        RteWorkloadOptions w;
+        w.maxDepth = 0;
+        return w;
+    }();
+    bool validate = true;
+};
+
+struct RteSimulationResult {
+    RteStats stats;
+    Image image;
+    RteValidation validation;      // empty when not validated
+    uint64_t differingPixels = 0;  // image vs the immediate ray caster's
+    uint32_t width = 0, height = 0, triangles = 0;
+    uint64_t accelNodes = 0, accelBytes = 0, treelets = 0, droppedContributions = 0;
+    uint32_t maxDepth = 0;
+    double buildSeconds = 0, simSeconds = 0, validateSeconds = 0;  // host time
+    bool valid() const {
+        return validation.mismatches == 0 && validation.referenceMismatches == 0 && differingPixels == 0;
+    }
+};
+
+// Throws std::invalid_argument for scenes the unit cannot hold (spheres, no triangles) or bad options.
+RteSimulationResult simulateRte(const Scene& scene, const RteSimulationOptions& options);
+
+}  // namespace rl
