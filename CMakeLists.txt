@@ -11,11 +11,25 @@ endif()
 option(RAYLAB_NATIVE "Optimize for the build machine's CPU" ON)
 option(RAYLAB_CUDA "Build the CUDA back end when nvcc is found" ON)
 option(RAYLAB_TESTS "Build the GoogleTest suite" ON)
+option(RAYLAB_WERROR "Treat compiler warnings as errors (make demo / make test, CI)" OFF)
 
 # -Wno-restrict: GCC 12 reports false positives inside std::string at -O3 (GCC PR 105329).
 set(RAYLAB_WARNINGS -Wall -Wextra -Wno-restrict)
+if(RAYLAB_WERROR)
+  list(APPEND RAYLAB_WARNINGS -Werror)
+endif()
 if(RAYLAB_NATIVE)
   set(RAYLAB_ARCH_FLAGS -march=native)
+endif()
+# RAYLAB_STRICT_FP: no fused multiply-adds that the source does not write. GCC's GNU-mode default
+# (-ffp-contract=fast) fuses across inlined calls, so the last bits of an image depend on inlining: the same
+# estimator run as one loop (a reference integrator), as per-vertex steps (a mapping) or after a refactoring
+# rounds differently. With contraction off they are equal bit for bit (the mapping tests then check every
+# mapping bitwise, and scripts/render-hashes compares refactorings); it costs about 10 % of CPU speed
+# (docs/architecture.md), so the default build fuses.
+option(RAYLAB_STRICT_FP "Build with -ffp-contract=off: images independent of inlining, bit for bit" OFF)
+if(RAYLAB_STRICT_FP)
+  list(APPEND RAYLAB_ARCH_FLAGS -ffp-contract=off)
 endif()
 
 find_package(TBB REQUIRED)
@@ -32,7 +46,8 @@ find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
 # One static library per subsystem; each folder's sources (with its subfolders) are its own.
 function(raylab_subsystem name)
   add_library(${name} STATIC ${ARGN})
-  target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/src>)
+  target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/src>
+    $<INSTALL_INTERFACE:include/raylab>)
   target_compile_options(${name} PRIVATE ${RAYLAB_WARNINGS} ${RAYLAB_ARCH_FLAGS})
   set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endfunction()
@@ -86,7 +101,11 @@ endif()
 # The engine: the one progressive driver and the catalog's factory over every back end, and the public API
 # (include/raylab) that embeds it.
 raylab_subsystem(raylab_engine ${DRIVER_SOURCES})
-target_link_libraries(raylab_engine PUBLIC raylab_render raylab_gpu)
+target_link_libraries(raylab_engine PUBLIC raylab_render raylab_gpu raylab_rte)
+target_include_directories(raylab_engine PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_compile_definitions(raylab_engine PRIVATE RAYLAB_VERSION="${PROJECT_VERSION}")
+set_target_properties(raylab_engine PROPERTIES EXPORT_NAME raylab)
 
 file(GLOB RAYLAB_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/tools/*.cpp)
 if(RAYLAB_TOOL_SOURCES)
@@ -94,6 +113,23 @@ if(RAYLAB_TOOL_SOURCES)
   target_compile_options(raylab PRIVATE ${RAYLAB_WARNINGS} ${RAYLAB_ARCH_FLAGS})
   target_link_libraries(raylab PRIVATE raylab_engine raylab_rte CLI11::CLI11 nlohmann_json::nlohmann_json)
 endif()
+
+# Installation: the static libraries, every subsystem header (include/raylab/<subsystem>/...), the public
+# API (include/raylab/raylab.h) and a CMake package, so another project can find_package(raylab).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS raylab_core raylab_scene raylab_accel raylab_render raylab_gpu raylab_rte raylab_engine
+  EXPORT raylabTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS raylab RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY src/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/raylab FILES_MATCHING PATTERN "*.h" PATTERN "*.cuh"
+  PATTERN "systemc" EXCLUDE PATTERN "tools" EXCLUDE)
+install(FILES include/raylab/raylab.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/raylab)
+install(EXPORT raylabTargets NAMESPACE raylab:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/raylab)
+configure_package_config_file(cmake/raylabConfig.cmake.in ${CMAKE_BINARY_DIR}/raylabConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/raylab)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/raylabConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/raylabConfig.cmake ${CMAKE_BINARY_DIR}/raylabConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/raylab)
 
 if(RAYLAB_TESTS)
   enable_testing()

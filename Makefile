@@ -3,14 +3,14 @@
 BUILD ?= build
 JOBS ?= $(shell nproc)
 NVCC := $(shell command -v nvcc 2>/dev/null || ls /usr/local/cuda/bin/nvcc 2>/dev/null)
-CMAKE_FLAGS ?=
+CMAKE_FLAGS ?= -DRAYLAB_WERROR=ON
 ifneq ($(NVCC),)
 CMAKE_FLAGS += -DRAYLAB_CUDA=ON -DCMAKE_CUDA_COMPILER=$(NVCC) -DCMAKE_CUDA_ARCHITECTURES=90
 else
 CMAKE_FLAGS += -DRAYLAB_CUDA=OFF
 endif
 
-.PHONY: setup configure build demo test clean
+.PHONY: setup configure build demo test format format-check clean
 
 setup:
 	@bash scripts/setup.sh
@@ -27,6 +27,14 @@ demo: build
 
 test: build
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+# clang-format (.clang-format) over every C++ and CUDA source of the repository.
+FORMAT_FILES = $(shell git ls-files '*.h' '*.cpp' '*.cu' '*.cuh')
+format: setup
+	@clang-format -i $(FORMAT_FILES)
+
+format-check: setup
+	@clang-format --dry-run --Werror $(FORMAT_FILES) && echo "format-check: $(words $(FORMAT_FILES)) files formatted"
 
 clean:
 	rm -rf $(BUILD) out

@@ -54,8 +54,7 @@ std::vector<Ray> aoRays(const SceneView& v, const Camera& cam) {
 int main(int argc, char** argv) {
     using namespace rl;
     const int width = argc > 1 ? std::atoi(argv[1]) : 128;
-    const std::string scenePath =
-        argc > 2 ? argv[2] : std::string(RAYLAB_SHARED_SCENES) + "/sibenik/sibenik.obj";
+    const std::string scenePath = argc > 2 ? argv[2] : std::string(RAYLAB_SHARED_SCENES) + "/sibenik/sibenik.obj";
     warningsQuiet() = true;
     Scene scene = loadScene(scenePath);
     SceneView v = scene.view();
@@ -64,7 +63,8 @@ int main(int argc, char** argv) {
     cam.setLookDirection(Vec3(-17, -11, 0), Vec3(27, 2, 0), Vec3(0, 1, 0), 70.f);
     std::vector<Ray> rays = aoRays(v, cam);
     std::printf("%s, %dx%d, %zu rays\n%-9s %-3s %-3s %9s %9s %12s %12s %8s %8s\n", scenePath.c_str(), width, width,
-                rays.size(), "accel", "tl", "l2", "cycles", "MRays/s", "Mrays/wall-s", "Mrays/cpu-s", "steps/r", "geom/r");
+                rays.size(), "accel", "tl", "l2", "cycles", "MRays/s", "Mrays/wall-s", "Mrays/cpu-s", "steps/r",
+                "geom/r");
     for (RteAccelKind kind : {RteAccelKind::BKd, RteAccelKind::NodeBvh, RteAccelKind::ChildBvh})
         for (bool treelets : {false, true})
             for (bool l2 : {false, true}) {
@@ -85,8 +85,8 @@ int main(int argc, char** argv) {
                 double n = double(rays.size());
                 std::printf("%-9s %-3s %-3s %9llu %9.1f %12.3f %12.3f %8.1f %8.1f\n", rteAccelName(kind),
                             treelets ? "on" : "off", l2 ? "on" : "off", (unsigned long long)st.cycles,
-                            st.mraysPerSecond(c.clockGHz), n / wall / 1e6, n / cpu / 1e6,
-                            double(st.traversalSteps) / n, double(st.geometryOps) / n);
+                            st.mraysPerSecond(c.clockGHz), n / wall / 1e6, n / cpu / 1e6, double(st.traversalSteps) / n,
+                            double(st.geometryOps) / n);
             }
     return 0;
 }

@@ -3,7 +3,7 @@
 set -euo pipefail
 packages=(build-essential cmake ninja-build pkg-config libembree-dev libtbb-dev libopenexr-dev
   libtinyobjloader-dev libpugixml-dev libcli11-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev
-  libpng-dev libstb-dev libsystemc-dev python3)
+  libpng-dev libstb-dev libsystemc-dev clang-format python3)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -9,6 +9,7 @@ function(raylab_test_suite folder lib)
     target_compile_options(test_${folder} PRIVATE ${RAYLAB_WARNINGS} ${RAYLAB_ARCH_FLAGS})
     target_link_libraries(test_${folder} PRIVATE ${lib} GTest::gtest_main)
     target_compile_definitions(test_${folder} PRIVATE
+      RAYLAB_STRICT_FP=$<BOOL:${RAYLAB_STRICT_FP}>
       RAYLAB_SHARED_SCENES="${CMAKE_SOURCE_DIR}/../shared/scenes"
       RAYLAB_BINARY="$<TARGET_FILE_DIR:test_${folder}>/../raylab")
     gtest_discover_tests(test_${folder} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
@@ -24,3 +25,11 @@ raylab_test_suite(tools raylab_engine)
 if(TARGET test_tools AND TARGET raylab)
   add_dependencies(test_tools raylab)
 endif()
+
+# The example program under examples/ built against the installed package (find_package(raylab)).
+add_test(NAME Example.BuildsAgainstInstalledPackage
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+    -DGENERATOR=${CMAKE_GENERATOR}
+    -DSCENE=${CMAKE_SOURCE_DIR}/../shared/scenes/cornell-box-mcguire/CornellBox-Original.obj
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/example/run_example.cmake)
+set_tests_properties(Example.BuildsAgainstInstalledPackage PROPERTIES TIMEOUT 600)

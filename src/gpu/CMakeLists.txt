@@ -3,13 +3,17 @@
 # Included by the top-level CMakeLists.txt after enable_language(CUDA).
 
 add_library(raylab_gpu STATIC device_scene.cu cuda_integrators.cu pt_cuda.cu bidir_cuda.cu own_bpt_cuda.cu)
-target_include_directories(raylab_gpu PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/src>)
+target_include_directories(raylab_gpu PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/src>
+  $<INSTALL_INTERFACE:include/raylab>)
 # Whole-program compilation (no -rdc): every kernel sees the inline RL_HD code it calls.
-# The static CUDA runtime (cudart_static, linked into consumers by CMake): no libcudart.so to ship.
+# The static CUDA runtime, linked explicitly so that it is part of the exported link interface (a project
+# using the installed package needs no CUDA language of its own): no libcudart.so to ship.
+find_package(CUDAToolkit REQUIRED)
 set_target_properties(raylab_gpu PROPERTIES
   CUDA_SEPARABLE_COMPILATION OFF
-  CUDA_RUNTIME_LIBRARY Static
+  CUDA_RUNTIME_LIBRARY None
   POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(raylab_gpu PUBLIC CUDA::cudart_static)
 # C++20 in the .cu files too (nvcc 13 with GCC 12 accepts it), so the kernel headers need no C++17 subset.
 # CUDA targets inherit CXX_STANDARD 20 (required) from the top level, but CMake before 3.26 knows no
 # C++20 flag for nvcc and fails at generate time; teach it (nvcc has no gnu++20: extensions off).

@@ -12,7 +12,7 @@ namespace {
 struct BidirMappingCuda : bidirmap::BidirMappingIntegrator<GpuMappingBackend, BvhTracer> {
     BidirMappingCuda(const BvhTracer& t, const SceneView& view, const Scene& scene, const RenderSettings& st)
         : bidirmap::BidirMappingIntegrator<GpuMappingBackend, BvhTracer>(t, view, st,
-                                                                          pathTracerParams(scene, st).maxDepth) {}
+                                                                         pathTracerParams(scene, st).maxDepth) {}
 };
 
 }  // namespace

@@ -25,14 +25,18 @@ std::string cudaDeviceDescription() {
 }
 
 std::unique_ptr<Integrator> makeCudaIntegrator(const Scene& scene, const RenderSettings& st) {
-    cudaDeviceDescription();  // DeviceUnavailable before any upload
+    cudaDeviceDescription();           // DeviceUnavailable before any upload
     RL_CUDA_CHECK(cudaFree(nullptr));  // creates the context now, not inside the first timed iteration
     if (st.mapping.id == Mapping::None) return makePtIntegratorCuda(scene, st);  // the catalog: pt only
     switch (info(st.mapping.id).family) {
-        case MappingFamily::Pt: return makePtMappingIntegratorCuda(scene, st);
-        case MappingFamily::Bidir: return makeBidirMappingIntegratorCuda(scene, st);
-        case MappingFamily::OwnBpt: return makeOwnBptMappingIntegratorCuda(scene, st);
-        case MappingFamily::None: break;
+        case MappingFamily::Pt:
+            return makePtMappingIntegratorCuda(scene, st);
+        case MappingFamily::Bidir:
+            return makeBidirMappingIntegratorCuda(scene, st);
+        case MappingFamily::OwnBpt:
+            return makeOwnBptMappingIntegratorCuda(scene, st);
+        case MappingFamily::None:
+            break;
     }
     throw std::invalid_argument("no CUDA integrator for these settings");
 }

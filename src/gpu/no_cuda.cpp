@@ -8,7 +8,9 @@ constexpr const char* kNoCuda =
     "--device cuda: this raylab was built without the CUDA back end (nvcc was not found when it was configured)";
 }
 
-std::unique_ptr<Integrator> makeCudaIntegrator(const Scene&, const RenderSettings&) { throw DeviceUnavailable(kNoCuda); }
+std::unique_ptr<Integrator> makeCudaIntegrator(const Scene&, const RenderSettings&) {
+    throw DeviceUnavailable(kNoCuda);
+}
 std::string cudaDeviceDescription() { throw DeviceUnavailable(kNoCuda); }
 
 }  // namespace rl

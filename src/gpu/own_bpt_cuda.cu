@@ -19,7 +19,8 @@ struct OwnBptCuda : I<GpuMappingBackend, BvhTracer> {
 }  // namespace
 
 std::unique_ptr<Integrator> makeOwnBptMappingIntegratorCuda(const Scene& scene, const RenderSettings& st) {
-    if (st.mapping.id == Mapping::StreamingBpt) return makeOnDevice<OwnBptCuda<StreamingBptIntegrator>>(scene, scene, st);
+    if (st.mapping.id == Mapping::StreamingBpt)
+        return makeOnDevice<OwnBptCuda<StreamingBptIntegrator>>(scene, scene, st);
     return makeOnDevice<OwnBptCuda<MultiBptIntegrator>>(scene, scene, st);
 }
 

@@ -35,10 +35,9 @@ constexpr MappingInfo kMappings[] = {
     {Mapping::NaiveSk, "naive-sk", Algorithm::Pt, "NaivePTsk", MappingFamily::Pt, 0, kCpuAndCuda},
     {Mapping::RegenerationMk, "regeneration-mk", Algorithm::Pt, "RegenerationPTmk", MappingFamily::Pt,
      kernelBits({1, 2, 3}), kCpuAndCuda},
-    {Mapping::RegenerationSk, "regeneration-sk", Algorithm::Pt, "RegenerationPTsk", MappingFamily::Pt, 0,
+    {Mapping::RegenerationSk, "regeneration-sk", Algorithm::Pt, "RegenerationPTsk", MappingFamily::Pt, 0, kCpuAndCuda},
+    {Mapping::StreamingMk, "streaming-mk", Algorithm::Pt, "StreamingPTmk", MappingFamily::Pt, kernelBits({1, 2, 3, 4}),
      kCpuAndCuda},
-    {Mapping::StreamingMk, "streaming-mk", Algorithm::Pt, "StreamingPTmk", MappingFamily::Pt,
-     kernelBits({1, 2, 3, 4}), kCpuAndCuda},
     {Mapping::NaiveBpt, "naive-bpt", Algorithm::Bpt, "NaiveBPT", MappingFamily::Bidir, 0, kCpuAndCuda},
     {Mapping::StreamingBpt, "streaming-bpt", Algorithm::Bpt, "StreamingBPT", MappingFamily::OwnBpt, 0, kCpuAndCuda},
     {Mapping::MultiBpt, "multi-bpt", Algorithm::Bpt, "MultiBPT", MappingFamily::OwnBpt, 0, kCpuAndCuda},
@@ -155,7 +154,9 @@ Mapping parseMapping(std::string_view name, std::string_view option) {
     unknownName<MappingInfo>(kMappings, name, option);
 }
 
-PhotonGridType parsePhotonGrid(std::string_view n, std::string_view o) { return parseValue<PhotonGridType>(kGrids, n, o); }
+PhotonGridType parsePhotonGrid(std::string_view n, std::string_view o) {
+    return parseValue<PhotonGridType>(kGrids, n, o);
+}
 PhotonQueryMode parsePhotonQuery(std::string_view n, std::string_view o) {
     return parseValue<PhotonQueryMode>(kQueries, n, o);
 }

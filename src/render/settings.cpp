@@ -23,8 +23,8 @@ void validateSettings(const RenderSettings& st) {
             throw std::invalid_argument("--kernels, --paths-per-frame and --pool-size need --mapping");
         if (!(info(algo).devices & deviceBit(st.device)))
             throw std::invalid_argument(std::string("--algo ") + nameOf(algo) + " does not run on --device " +
-                                        nameOf(st.device) + " without a mapping (its mappings: " +
-                                        mappingNamesOf(&algo) + ")");
+                                        nameOf(st.device) +
+                                        " without a mapping (its mappings: " + mappingNamesOf(&algo) + ")");
     } else {
         const MappingInfo& mi = info(m.id);
         if (mi.algorithm != algo)

@@ -63,8 +63,8 @@ struct ConvergencePoint {
 };
 
 struct RenderStats {
-    uint32_t iterations = 0;  // iterations run (frames of a PT mapping)
-    double seconds = 0.0;     // rendering time, without preparation and the RMSE evaluations
+    uint32_t iterations = 0;      // iterations run (frames of a PT mapping)
+    double seconds = 0.0;         // rendering time, without preparation and the RMSE evaluations
     double prepareSeconds = 0.0;  // ray caster build, upload, preparation passes
     uint64_t rays = 0, shadowRays = 0;
     uint64_t droppedSamples = 0;  // NaN/Inf path contributions discarded

@@ -13,7 +13,7 @@
 namespace rl {
 
 class RteCache {
-public:
+ public:
     explicit RteCache(const RteCacheConfig& c) : ways_(c.ways), lineBytes_(c.lineBytes) {
         lineShift_ = 0;
         while ((1u << lineShift_) < c.lineBytes) ++lineShift_;
@@ -54,7 +54,7 @@ public:
         return victim->ready;
     }
 
-private:
+ private:
     struct Way {  // one host cache line holds most of a set
         uint64_t tag = ~uint64_t(0), ready = 0, used = 0;
     };

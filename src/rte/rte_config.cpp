@@ -10,7 +10,9 @@ namespace {
 
 using nlohmann::json;
 
-json cacheJson(const RteCacheConfig& c) { return {{"sizeBytes", c.sizeBytes}, {"ways", c.ways}, {"lineBytes", c.lineBytes}}; }
+json cacheJson(const RteCacheConfig& c) {
+    return {{"sizeBytes", c.sizeBytes}, {"ways", c.ways}, {"lineBytes", c.lineBytes}};
+}
 
 json configJson(const RteConfig& c) {
     return {{"threads", c.threads},
@@ -48,10 +50,14 @@ void read(const json& j, const char* key, T& out, const std::string& where) {
 void readCache(const json& j, RteCacheConfig& c, const std::string& where) {
     if (!j.is_object()) throw std::invalid_argument(where + ": expected an object");
     for (const auto& [key, value] : j.items()) {
-        if (key == "sizeBytes") read(j, "sizeBytes", c.sizeBytes, where);
-        else if (key == "ways") read(j, "ways", c.ways, where);
-        else if (key == "lineBytes") read(j, "lineBytes", c.lineBytes, where);
-        else throw std::invalid_argument(where + ": unknown key \"" + key + "\" (sizeBytes, ways, lineBytes)");
+        if (key == "sizeBytes")
+            read(j, "sizeBytes", c.sizeBytes, where);
+        else if (key == "ways")
+            read(j, "ways", c.ways, where);
+        else if (key == "lineBytes")
+            read(j, "lineBytes", c.lineBytes, where);
+        else
+            throw std::invalid_argument(where + ": unknown key \"" + key + "\" (sizeBytes, ways, lineBytes)");
     }
 }
 
@@ -59,7 +65,8 @@ bool isPow2(uint32_t x) { return x != 0 && (x & (x - 1)) == 0; }
 
 void checkCache(const RteCacheConfig& c, const char* name) {
     std::string n = name;
-    if (!isPow2(c.lineBytes) || c.lineBytes < 4) throw std::invalid_argument(n + ".lineBytes must be a power of two >= 4");
+    if (!isPow2(c.lineBytes) || c.lineBytes < 4)
+        throw std::invalid_argument(n + ".lineBytes must be a power of two >= 4");
     if (c.ways == 0) throw std::invalid_argument(n + ".ways must be >= 1");
     if (c.sizeBytes % (c.ways * c.lineBytes) != 0 || !isPow2(c.sizeBytes / (c.ways * c.lineBytes)))
         throw std::invalid_argument(n + ": sizeBytes / (ways * lineBytes) must be a power of two (the set count)");
@@ -79,16 +86,35 @@ void loadRteConfig(const std::string& path, RteConfig& c) {
     if (!j.is_object()) throw std::invalid_argument(path + ": expected a JSON object");
     for (const auto& [key, value] : j.items()) {
         const std::string where = path;
-        if (key == "nodeCache") readCache(value, c.nodeCache, path + ": nodeCache");
-        else if (key == "vertexCache") readCache(value, c.vertexCache, path + ": vertexCache");
-        else if (key == "l2Cache") readCache(value, c.l2Cache, path + ": l2Cache");
+        if (key == "nodeCache")
+            readCache(value, c.nodeCache, path + ": nodeCache");
+        else if (key == "vertexCache")
+            readCache(value, c.vertexCache, path + ": vertexCache");
+        else if (key == "l2Cache")
+            readCache(value, c.l2Cache, path + ": l2Cache");
+// clang-format off
 #define RL_FIELD(f) else if (key == #f) read(j, #f, c.f, where);
-        RL_FIELD(threads) RL_FIELD(traversalLatency) RL_FIELD(geometryLatency) RL_FIELD(l2) RL_FIELD(l2Latency)
-        RL_FIELD(memoryLatency) RL_FIELD(memoryBytesPerCycle) RL_FIELD(stackEntryBytes) RL_FIELD(maxStackDepth)
-        RL_FIELD(stackMemoryBytes) RL_FIELD(treelets) RL_FIELD(treeletBytes) RL_FIELD(rayBytes) RL_FIELD(resultBytes)
-        RL_FIELD(rayStateBytes) RL_FIELD(ioBufferPackets) RL_FIELD(clockGHz) RL_FIELD(watchdogCycles)
+        RL_FIELD(threads)
+        RL_FIELD(traversalLatency)
+        RL_FIELD(geometryLatency)
+        RL_FIELD(l2)
+        RL_FIELD(l2Latency)
+        RL_FIELD(memoryLatency)
+        RL_FIELD(memoryBytesPerCycle)
+        RL_FIELD(stackEntryBytes)
+        RL_FIELD(maxStackDepth)
+        RL_FIELD(stackMemoryBytes)
+        RL_FIELD(treelets)
+        RL_FIELD(treeletBytes)
+        RL_FIELD(rayBytes)
+        RL_FIELD(resultBytes)
+        RL_FIELD(rayStateBytes)
+        RL_FIELD(ioBufferPackets)
+        RL_FIELD(clockGHz)
+        RL_FIELD(watchdogCycles)
 #undef RL_FIELD
         else throw std::invalid_argument(path + ": unknown key \"" + key + "\"");
+        // clang-format on
     }
     try {
         validateRteConfig(c);

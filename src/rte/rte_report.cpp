@@ -60,7 +60,7 @@ nlohmann::json rteStatsJson(const RteStats& s, const RteConfig& c) {
     j["traversal_idle_cycles"] = s.traversalIdleCycles;
     j["geometry_idle_cycles"] = s.geometryIdleCycles;
     auto cache = [](const RteCacheStats& x) {
-        return nlohmann::json{{"accesses", x.accesses},         {"hits", x.hits},
+        return nlohmann::json{{"accesses", x.accesses},          {"hits", x.hits},
                               {"merged_misses", x.mergedMisses}, {"misses", x.misses},
                               {"bytes_served", x.bytesServed},   {"bytes_fetched", x.bytesFetched}};
     };
@@ -79,8 +79,7 @@ std::string rteStatsTable(const RteStats& s, const RteConfig& c,
         {"L1 hit rate [%] (vertices/nodes)", pair("%.1f", 100 * s.vertexL1.hitRate(), 100 * s.nodeL1.hitRate())},
         {"L1 merged misses [%] (vertices/nodes)",
          pair("%.1f", 100 * mergedRate(s.vertexL1), 100 * mergedRate(s.nodeL1))},
-        {"L1 bandwidth [GB/s] (vertices/nodes)",
-         pair("%.2f", gb(s.vertexL1.bytesServed), gb(s.nodeL1.bytesServed))},
+        {"L1 bandwidth [GB/s] (vertices/nodes)", pair("%.2f", gb(s.vertexL1.bytesServed), gb(s.nodeL1.bytesServed))},
     };
     if (c.l2) {
         rows.push_back(
@@ -107,9 +106,10 @@ std::string rteStatsTable(const RteStats& s, const RteConfig& c,
     for (auto& r : rows) width = std::max(width, r.first.size());
     std::string out;
     for (auto& r : rows) out += "  " + r.first + std::string(width + 2 - r.first.size(), ' ') + r.second + "\n";
-    out += "  hit rate = hits / line accesses; a merged miss (its line already being fetched) is neither a hit\n"
-           "  nor a new fetch. Bandwidths at " +
-           fmt("%.1f", ghz) + " GHz.\n";
+    out +=
+        "  hit rate = hits / line accesses; a merged miss (its line already being fetched) is neither a hit\n"
+        "  nor a new fetch. Bandwidths at " +
+        fmt("%.1f", ghz) + " GHz.\n";
     return out;
 }
 

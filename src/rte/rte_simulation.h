@@ -21,7 +21,7 @@ namespace rl {
 struct RteSimulationOptions {
     std::string workload = "ao16";  // ao16 | pt
     RteAccelKind accel = RteAccelKind::BKd;
-    RteConfig config;                    // the thesis's unit by default (rte_config.h)
+    RteConfig config;  // the thesis's unit by default (rte_config.h)
     // Shader, seed, spp, AO radius; pt's maxDepth 0: the scene's, else kDefaultMaxDepth (as `raylab render`).
     RteWorkloadOptions workloadOptions = [] {
         RteWorkloadOptions w;

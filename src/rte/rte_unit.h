@@ -49,16 +49,16 @@ struct RteMemoryRequest {
     enum class Source : uint8_t { NodeCache, VertexCache, L2, Rays, Stack } source = Source::Rays;
 };
 class RteMemory {
-public:
+ public:
     virtual ~RteMemory() = default;
     virtual uint64_t access(const RteMemoryRequest& request, uint64_t cycle) = 0;
 };
 class RteLatencyMemory final : public RteMemory {
-public:
+ public:
     RteLatencyMemory(uint32_t latency, double bytesPerCycle) : latency_(latency), bytesPerCycle_(bytesPerCycle) {}
     uint64_t access(const RteMemoryRequest& request, uint64_t cycle) override;
 
-private:
+ private:
     uint32_t latency_;
     double bytesPerCycle_;
     double channelFree_ = 0.0;  // the cycle at which the channel can start the next transfer
@@ -95,7 +95,9 @@ struct RteStats {
     }
     double mraysPerSecond(double clockGHz) const { return cycles ? double(rays) / seconds(clockGHz) / 1e6 : 0.0; }
     double averageLatency() const { return rays ? double(latencySum) / double(rays) : 0.0; }
-    double averageQueueSize() const { return queueSwitches ? double(queueSizeAtSwitchSum) / double(queueSwitches) : 0.0; }
+    double averageQueueSize() const {
+        return queueSwitches ? double(queueSizeAtSwitchSum) / double(queueSwitches) : 0.0;
+    }
 };
 
 enum class RteQueueEnd : uint8_t { Back, Front };
@@ -107,7 +109,7 @@ struct RteResult {
 };
 
 class RteUnit {
-public:
+ public:
     // `accel` must outlive the unit; `memory` (optional) replaces the latency model.
     RteUnit(const RteAccel& accel, const RteConfig& config, RteMemory* memory = nullptr);
     ~RteUnit();
@@ -128,7 +130,7 @@ public:
     const RteStats& stats() const;
     const RteConfig& config() const;
 
-private:
+ private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };
@@ -138,7 +140,7 @@ private:
 // submitting more (RteQueueEnd::Front). Tail-recursive and continuation
 // shaders are workloads (rte_workload.h).
 class RteWorkload {
-public:
+ public:
     virtual ~RteWorkload() = default;
     virtual void start(RteUnit& unit) = 0;
     virtual void consume(const RteResult& result, RteUnit& unit) = 0;

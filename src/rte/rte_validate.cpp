@@ -42,9 +42,9 @@ bool isTie(const SceneView& scene, const Ray& r, const Hit& a, const Hit& b) {
 std::string describe(const Ray& r, const Hit& e, const Hit& u, const char* name = "embree") {
     char buf[320];
     std::snprintf(buf, sizeof buf,
-                  "o (%.9g %.9g %.9g) d (%.9g %.9g %.9g) [%g, %g]: %s %s %u t %.9g | unit %s %u t %.9g",
-                  r.origin.x, r.origin.y, r.origin.z, r.dir.x, r.dir.y, r.dir.z, r.tmin, r.tmax, name,
-                  e.valid() ? "hit" : "miss", e.prim, e.t, u.valid() ? "hit" : "miss", u.prim, u.t);
+                  "o (%.9g %.9g %.9g) d (%.9g %.9g %.9g) [%g, %g]: %s %s %u t %.9g | unit %s %u t %.9g", r.origin.x,
+                  r.origin.y, r.origin.z, r.dir.x, r.dir.y, r.dir.z, r.tmin, r.tmax, name, e.valid() ? "hit" : "miss",
+                  e.prim, e.t, u.valid() ? "hit" : "miss", u.prim, u.t);
     return buf;
 }
 

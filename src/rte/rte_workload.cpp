@@ -12,17 +12,17 @@ namespace rl {
 namespace {
 
 class UnitSink final : public RteRaySink {
-public:
+ public:
     explicit UnitSink(RteUnit& unit) : unit_(unit) {}
     void submit(const Ray& ray, uint32_t tag, RteQueueEnd end) override { unit_.submit(ray, tag, end); }
 
-private:
+ private:
     RteUnit& unit_;
 };
 
 // The immediate caster's input queue, with the unit's front/back discipline.
 class QueueSink final : public RteRaySink {
-public:
+ public:
     void submit(const Ray& ray, uint32_t tag, RteQueueEnd end) override {
         if (end == RteQueueEnd::Front)
             queue.emplace_front(ray, tag);
@@ -36,14 +36,14 @@ public:
 // geometric normal facing the viewer, of length aoRadius x the bounding-box
 // diagonal; the pixel is the fraction that reaches no geometry. Misses are 0.
 class AoWorkload final : public RteShadingWorkload {
-public:
+ public:
     AoWorkload(const SceneView& scene, const RteWorkloadOptions& o)
         : RteShadingWorkload(scene, o), maxDistance_(o.aoRadius * length(scene.boundsMax - scene.boundsMin)) {
         if (o.aoRays == 0) throw std::invalid_argument("ao: at least one AO ray per pixel");
         if (!(o.aoRadius > 0.f)) throw std::invalid_argument("--ao-radius must be positive");
     }
 
-private:
+ private:
     struct PathState {
         Vec3 p, n;  // primary hit and its normal
         uint32_t next = 0;
@@ -92,11 +92,11 @@ private:
     std::vector<PathState> states_;
 };
 
-// The path tracer of render/path_tracer.h, vertex by vertex (shadeVertex). A shadow
+// The path tracer of render/integrators/path_tracer.h, vertex by vertex (shadeVertex). A shadow
 // ray is occluded when the unit (closest hit only) finds any hit in [tmin, tmax]:
 // spawnShadowRay already ends it at distance * (1 - 1e-4) minus the origin offsets.
 class PtWorkload final : public RteShadingWorkload {
-public:
+ public:
     PtWorkload(const SceneView& scene, const RteWorkloadOptions& o) : RteShadingWorkload(scene, o) {
         if (o.maxDepth == 0) throw std::invalid_argument("--max-depth must be at least 1");
         params_.maxDepth = o.maxDepth;
@@ -104,7 +104,7 @@ public:
         params_.seed = o.seed;
     }
 
-private:
+ private:
     struct PathState {  // continuation: the path between its rays
         PathVertexState st;
         Vec3 radianceIfVisible{0.f};
@@ -195,9 +195,7 @@ private:
 
 }  // namespace
 
-const char* rteShaderName(RteShader shader) {
-    return shader == RteShader::TailRecursive ? "tail" : "continuation";
-}
+const char* rteShaderName(RteShader shader) { return shader == RteShader::TailRecursive ? "tail" : "continuation"; }
 
 RteShadingWorkload::RteShadingWorkload(const SceneView& scene, const RteWorkloadOptions& options)
     : scene_(scene), options_(options) {

@@ -7,7 +7,7 @@
 // keep a per-path state machine that is resumed when its one ray in flight
 // returns (line 2625). Workloads:
 //   ao16: ambient occlusion, 16 cosine-weighted rays per primary hit (the thesis's workload);
-//   pt:   the path tracer of render/path_tracer.h (next-event estimation, MIS, roulette),
+//   pt:   the path tracer of render/integrators/path_tracer.h (next-event estimation, MIS, roulette),
 //         its extension and shadow rays going through the unit.
 // The same shading code runs with an immediate ray caster (runImmediate): the
 // software renderer whose image the simulator's must equal.
@@ -47,7 +47,7 @@ struct RteWorkloadOptions {
 
 // Where shading sends rays: the unit's input queue or the immediate caster's.
 class RteRaySink {
-public:
+ public:
     virtual ~RteRaySink() = default;
     virtual void submit(const Ray& ray, uint32_t tag, RteQueueEnd end) = 0;
 };
@@ -55,7 +55,7 @@ public:
 // The part common to the workloads: per-ray payload slots (tag = slot index, so
 // memory follows the rays in flight), the film, and the record of rays and results.
 class RteShadingWorkload : public RteWorkload {
-public:
+ public:
     RteShadingWorkload(const SceneView& scene, const RteWorkloadOptions& options);
 
     void start(RteUnit& unit) override;
@@ -76,7 +76,7 @@ public:
     uint64_t droppedContributions() const { return dropped_; }  // NaN/Inf (pt)
     const RteWorkloadOptions& options() const { return options_; }
 
-protected:
+ protected:
     // What a ray carries (tail-recursive) or the handle of its path (continuation).
     // st.ray is the ray; for pt extension rays st is the path's state (thesis 4.3's
     // PathVertexState), for shadow rays `weight` is the contribution if unoccluded.
@@ -103,7 +103,7 @@ protected:
     uint32_t width_ = 0, height_ = 0, pixels_ = 0;
     std::vector<double> film_;  // rgb per pixel, sums over samples
 
-private:
+ private:
     void prepare();
     void dispatch(uint32_t tag, const Hit& hit, RteRaySink& sink);
     std::vector<Payload> slots_;

@@ -13,7 +13,7 @@
 // floored at a tiny fraction of the mean weight when the texel has any radiance, so
 // that every visible texel can be sampled. The density over the unit square is
 //   p(u, v) = W H m[y] c_y[x]   and in solid angle   p(w) = p(u, v) / (2 pi^2 sin(theta)),
-// evaluated (and sampled) by render/lights.h. Probabilities are accumulated in
+// evaluated (and sampled) by render/shading/lights.h. Probabilities are accumulated in
 // double and the CDFs end exactly at 1. A map without any radiance gets uniform
 // (sin(theta)-weighted) tables.
 #include "scene/distribution.h"

@@ -1,6 +1,6 @@
 // Piecewise-constant 1D / 2D distributions stored in a flat float pool, used
 // to importance-sample lat-long environment maps (layout documented in
-// scene/distribution.cpp; the sampling side is in render/lights.h).
+// scene/distribution.cpp; the sampling side is in render/shading/lights.h).
 #pragma once
 
 #include <vector>

@@ -1,6 +1,6 @@
 // Light description: one plain struct for every emitter, selected by `type`.
 // The sampling routines a bidirectional integrator needs (illuminate, emit,
-// radiance on hit, with direct and emission pdfs) are in render/lights.h.
+// radiance on hit, with direct and emission pdfs) are in render/shading/lights.h.
 #pragma once
 
 #include "core/vec.h"

@@ -1,5 +1,5 @@
 // Material description: one plain struct for every BSDF model, selected by
-// `type` and evaluated by the switch in render/bsdf.h (no virtual dispatch, so
+// `type` and evaluated by the switch in render/shading/bsdf.h (no virtual dispatch, so
 // the same code runs on the GPU).
 #pragma once
 

@@ -80,15 +80,18 @@ void runRaycastBench(const BenchArgs& a) {
         std::atomic<uint64_t> rays{0};
         auto t0 = std::chrono::steady_clock::now();
         for (uint32_t it = 0; it < a.iterations; ++it)
-            parallelForChunks(pixels, [&](int64_t b, int64_t e) {
-                uint64_t local = 0;
-                for (int64_t i = b; i < e; ++i) {
-                    PathResult r = tracePath(view, et, params, uint32_t(i % view.camera.width),
-                                             uint32_t(i / view.camera.width), it);
-                    local += r.rays + r.shadowRays;
-                }
-                rays += local;
-            }, 256);
+            parallelForChunks(
+                pixels,
+                [&](int64_t b, int64_t e) {
+                    uint64_t local = 0;
+                    for (int64_t i = b; i < e; ++i) {
+                        PathResult r = tracePath(view, et, params, uint32_t(i % view.camera.width),
+                                                 uint32_t(i / view.camera.width), it);
+                        local += r.rays + r.shadowRays;
+                    }
+                    rays += local;
+                },
+                256);
         times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
         ptRays = rays.load();
     }
@@ -97,13 +100,16 @@ void runRaycastBench(const BenchArgs& a) {
     // 2. Record the same rays.
     tbb::enumerable_thread_specific<RecordedRays> perThread;
     for (uint32_t it = 0; it < a.iterations; ++it)
-        parallelForChunks(pixels, [&](int64_t b, int64_t e) {
-            RecordedRays& out = perThread.local();
-            for (int64_t i = b; i < e; ++i) {
-                RecordingTracer<EmbreeTracer> rec{et, out};
-                tracePath(view, rec, params, uint32_t(i % view.camera.width), uint32_t(i / view.camera.width), it);
-            }
-        }, 256);
+        parallelForChunks(
+            pixels,
+            [&](int64_t b, int64_t e) {
+                RecordedRays& out = perThread.local();
+                for (int64_t i = b; i < e; ++i) {
+                    RecordingTracer<EmbreeTracer> rec{et, out};
+                    tracePath(view, rec, params, uint32_t(i % view.camera.width), uint32_t(i / view.camera.width), it);
+                }
+            },
+            256);
     RecordedRays all;
     for (RecordedRays& r : perThread) {
         all.primary.insert(all.primary.end(), r.primary.begin(), r.primary.end());
@@ -117,8 +123,8 @@ void runRaycastBench(const BenchArgs& a) {
         const std::vector<Ray>* rays;
         bool shadow;
     };
-    std::vector<Row> rows = {{"primary", &all.primary, false}, {"bounce", &all.bounce, false},
-                             {"shadow", &all.shadow, true}};
+    std::vector<Row> rows = {
+        {"primary", &all.primary, false}, {"bounce", &all.bounce, false}, {"shadow", &all.shadow, true}};
     nlohmann::json j;
     j["scene"] = a.scene.spec;
     j["width"] = view.camera.width;
@@ -142,18 +148,17 @@ void runRaycastBench(const BenchArgs& a) {
         std::printf("%-8s %12zu %14.2f %14.2f %14.2f %10.2f %10.2f\n", row.name.c_str(), row.rays->size(),
                     e.raysPerSecond * 1e-6, b.raysPerSecond * 1e-6, inPt * 1e-6, b.raysPerSecond / e.raysPerSecond,
                     inPt / e.raysPerSecond);
-        j[row.name] = {{"rays", row.rays->size()},
-                       {"embree", e.raysPerSecond},
-                       {"own_bvh", b.raysPerSecond},
-                       {"in_pt", inPt}};
+        j[row.name] = {
+            {"rays", row.rays->size()}, {"embree", e.raysPerSecond}, {"own_bvh", b.raysPerSecond}, {"in_pt", inPt}};
     }
     double embreeAll = total / embreeTime, bvhAll = total / bvhTime;
-    std::printf("%-8s %12llu %14.2f %14.2f %14.2f %10.2f %10.2f\n", "all", (unsigned long long)total,
-                embreeAll * 1e-6, bvhAll * 1e-6, inPt * 1e-6, bvhAll / embreeAll, inPt / embreeAll);
+    std::printf("%-8s %12llu %14.2f %14.2f %14.2f %10.2f %10.2f\n", "all", (unsigned long long)total, embreeAll * 1e-6,
+                bvhAll * 1e-6, inPt * 1e-6, bvhAll / embreeAll, inPt / embreeAll);
     j["all"] = {{"rays", total}, {"embree", embreeAll}, {"own_bvh", bvhAll}, {"in_pt", inPt}};
-    std::printf("in_pt / embree = %.2f (share of raw Embree speed the path tracer keeps); "
-                "embree / own_bvh = %.2f\n",
-                inPt / embreeAll, embreeAll / bvhAll);
+    std::printf(
+        "in_pt / embree = %.2f (share of raw Embree speed the path tracer keeps); "
+        "embree / own_bvh = %.2f\n",
+        inPt / embreeAll, embreeAll / bvhAll);
     if (!a.json.empty()) {
         std::ofstream f(a.json);
         if (!f) throw std::runtime_error("cannot write " + a.json);

@@ -7,8 +7,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <limits>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "core/log.h"
@@ -28,7 +28,7 @@ struct MappingBenchArgs {
     int threads = 0;
     std::vector<uint64_t> pathsPerFrame = {1 << 16, 1 << 18, 1 << 20};
     uint32_t poolSize = 0;
-    std::string baseline;  // default: naive-mk (pt), the first mapping of the group otherwise
+    std::string baseline;     // default: naive-mk (pt), the first mapping of the group otherwise
     double refSeconds = 0.0;  // bpt / pm / vcm: the reference render (0: 10 x seconds)
     bool pathsPerFrameGiven = false;
     std::string accel = "bvh";
@@ -197,10 +197,11 @@ void runTimeToRmseBench(const MappingBenchArgs& a) {
     if (!a.pathsPerFrameGiven) sizes = {uint64_t(scene.camera.width) * uint64_t(scene.camera.height)};
     const std::string refAlgo = a.algorithm == "bpt" ? "bpt" : "vcm";
     const double refSeconds = a.refSeconds > 0 ? a.refSeconds : 10 * a.seconds;
-    std::printf("raylab bench mappings %s --algo %s: time to the RMSE %s reaches in %.2g s (median of %d), "
-                "reference %s %.3g s, %s, %d threads\n",
-                a.scene.spec.c_str(), a.algorithm.c_str(), baselineName.c_str(), a.seconds, a.repeats,
-                refAlgo.c_str(), refSeconds, a.accel.c_str(), a.threads);
+    std::printf(
+        "raylab bench mappings %s --algo %s: time to the RMSE %s reaches in %.2g s (median of %d), "
+        "reference %s %.3g s, %s, %d threads\n",
+        a.scene.spec.c_str(), a.algorithm.c_str(), baselineName.c_str(), a.seconds, a.repeats, refAlgo.c_str(),
+        refSeconds, a.accel.c_str(), a.threads);
     nlohmann::json out = nlohmann::json::array();
     for (uint64_t n : sizes) {
         Scene sc = scene;
@@ -242,7 +243,8 @@ void runTimeToRmseBench(const MappingBenchArgs& a) {
             const double ratio = std::isfinite(t) && t > 0 ? baseTime / t : 0.0;
             const double u = cameraUtilization(runs.front().stats.mapping);
             std::printf("  %-14s %-8s %8.3f s  (%4.2fx)  camera-side lane utilization %3.0f%%  %7.1f MiB\n", m.name,
-                        nameOf(m.algorithm), t, ratio, 100 * u, double(runs.front().stats.mapping.memoryBytes) / (1 << 20));
+                        nameOf(m.algorithm), t, ratio, 100 * u,
+                        double(runs.front().stats.mapping.memoryBytes) / (1 << 20));
             std::fflush(stdout);
             out.push_back({{"mapping", m.name},
                            {"algorithm", nameOf(m.algorithm)},
@@ -277,7 +279,8 @@ void addMappingBenchCommand(CLI::App* bench) {
     c->add_option("--paths-per-frame", args.pathsPerFrame,
                   "Frame sizes (paths; bpt / pm / vcm: image sizes, a frame being one iteration)")
         ->each([](const std::string&) { args.pathsPerFrameGiven = true; });
-    c->add_option("--ref-seconds", args.refSeconds, "bpt / pm / vcm: seconds of the reference render (0: 10 x --seconds)");
+    c->add_option("--ref-seconds", args.refSeconds,
+                  "bpt / pm / vcm: seconds of the reference render (0: 10 x --seconds)");
     c->add_option("--pool-size", args.poolSize, "Persistent lanes of regeneration/streaming (0: default)");
     c->add_option("--baseline", args.baseline, "Mapping the ratios refer to (naive-mk; else the group's first)");
     c->add_option("--accel", args.accel, "Ray caster: bvh (raylab's own, as on the GPU) or embree");

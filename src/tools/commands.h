@@ -59,7 +59,7 @@ void addInfoCommand(CLI::App& app);
 void addDiffCommand(CLI::App& app);
 void addConvertCommand(CLI::App& app);
 void addBenchCommands(CLI::App& app);
-void addRteCommand(CLI::App& app);  // rte_command.cpp
+void addRteCommand(CLI::App& app);   // rte_command.cpp
 void addListCommand(CLI::App& app);  // list_command.cpp
 
 }  // namespace rl

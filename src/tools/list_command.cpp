@@ -9,7 +9,8 @@
 namespace rl {
 
 void addListCommand(CLI::App& app) {
-    CLI::App* cmd = app.add_subcommand("list", "The catalog: algorithms, mappings, photon searches, ray casters, devices");
+    CLI::App* cmd =
+        app.add_subcommand("list", "The catalog: algorithms, mappings, photon searches, ray casters, devices");
     cmd->callback([]() {
         std::printf("%s", formatCatalog().c_str());
         try {

@@ -46,7 +46,7 @@ void writeStats(const std::string& path, const RenderOptions& o, const RenderSet
                 const RenderStats& s, const PathTracerParams& params) {
     nlohmann::json j;
     j["algo"] = nameOf(algorithmOf(st));
-    j["accel"] = nameOf(st.accel);
+    j["accel"] = st.device == Device::Cuda ? "bvh" : nameOf(st.accel);  // the CUDA back end has raylab's BVH only
     j["device"] = nameOf(st.device);
     j["device_description"] = s.device;
     j["prepare_seconds"] = s.prepareSeconds;
@@ -177,8 +177,7 @@ void addRenderCommand(CLI::App& app, RenderOptions& o) {
                     "Algorithm: pt (path tracing), eye (eye-light preview), lt, bpt, lvc-bpt, ppm, sppm, pbpm, vcm "
                     "(default: the mapping's, else pt; `raylab list` shows the catalog)");
     cmd->add_option("--device", o.device, "Device: cpu or cuda (a GPU; raylab built with nvcc)");
-    cmd->add_option("--radius", o.radius,
-                    "Initial merge radius, fraction of the scene's bounding-sphere radius");
+    cmd->add_option("--radius", o.radius, "Initial merge radius, fraction of the scene's bounding-sphere radius");
     cmd->add_option("--alpha", o.alpha, "Radius reduction alpha (r_i = r_0 / (i+1)^((1-alpha)/2))");
     cmd->add_option("--photon-grid", o.photonGrid,
                     "Photon search: full, stochastic-rectified, stochastic-original, kdtree");

@@ -3,10 +3,10 @@
 // 3.1-3.3, and the validation of every ray against Embree plus, for AO, of the
 // image against the software renderer. Validation failures exit non-zero.
 #include <chrono>
-#include <functional>
-#include <memory>
 #include <cstdio>
 #include <fstream>
+#include <functional>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
@@ -122,11 +122,16 @@ void runRte(const RteArgs& a) {
         j["accel_nodes"] = r.accelNodes;
         j["accel_bytes"] = r.accelBytes;
         j["treelets"] = r.treelets;
-        j["options"] = {{"workload", a.workload}, {"shader", rteShaderName(wo.shader)},
-                        {"accel", rteAccelName(kind)}, {"width", r.width},
-                        {"height", r.height},          {"spp", wo.spp},
-                        {"seed", wo.seed},             {"ao_radius", wo.aoRadius},
-                        {"max_depth", r.maxDepth},     {"dropped_contributions", r.droppedContributions}};
+        j["options"] = {{"workload", a.workload},
+                        {"shader", rteShaderName(wo.shader)},
+                        {"accel", rteAccelName(kind)},
+                        {"width", r.width},
+                        {"height", r.height},
+                        {"spp", wo.spp},
+                        {"seed", wo.seed},
+                        {"ao_radius", wo.aoRadius},
+                        {"max_depth", r.maxDepth},
+                        {"dropped_contributions", r.droppedContributions}};
         std::ofstream f(a.json);
         if (!(f << j.dump(2) << "\n")) throw std::runtime_error("cannot write " + a.json);
     }
@@ -141,7 +146,8 @@ void runRte(const RteArgs& a) {
 
 void addRteCommand(CLI::App& app) {
     auto a = std::make_shared<RteArgs>();
-    CLI::App* cmd = app.add_subcommand("rte", "Run a workload through the simulated ray traversal engine (docs/rte.md)");
+    CLI::App* cmd =
+        app.add_subcommand("rte", "Run a workload through the simulated ray traversal engine (docs/rte.md)");
     cmd->add_option("scene", a->scene.spec, "Scene file or built-in name (triangles only)")->required();
     addSceneOptions(cmd, a->scene);
     cmd->add_option("--workload", a->workload, "ao16 (16 AO rays per pixel) or pt (path tracing with NEE)")

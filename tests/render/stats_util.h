@@ -9,11 +9,21 @@
 #include <vector>
 
 #include "core/image.h"
+#include "core/log.h"
 #include "core/parallel.h"
 #include "render/integrator.h"
 #include "render/integrators/path_tracer.h"
+#include "scene/scene_loader.h"
 
 namespace rl {
+
+// A scene loaded quietly with a size x size image: the small renders of the estimator tests.
+inline Scene smallScene(const std::string& spec, int size = 32) {
+    warningsQuiet() = true;
+    Scene s = loadScene(spec);
+    s.camera.width = s.camera.height = size;
+    return s;
+}
 
 struct MeanAndError {
     double mean = 0.0, standardError = 0.0;
@@ -72,7 +82,7 @@ PixelEstimate estimatePixels(int width, int height, uint32_t firstIteration, uin
 // Accumulates whole frames (one sample per pixel and channel each, as the
 // bidirectional renderers produce them) into a PixelEstimate.
 class PixelMoments {
-   public:
+ public:
     PixelMoments(int width, int height)
         : width_(width), height_(height), sum_(size_t(width) * height * 3, 0.0), sum2_(sum_.size(), 0.0) {}
     template <class T>
@@ -98,7 +108,7 @@ class PixelMoments {
         return e;
     }
 
-   private:
+ private:
     int width_, height_;
     uint32_t count_ = 0;
     std::vector<double> sum_, sum2_;
@@ -181,7 +191,7 @@ inline BlockTestResult blockZTest(const std::vector<double>& meanA, const std::v
 // Single iterations of an integrator of the catalog, each into a film of its own, as the estimator tests
 // sample them (iteration-based integrators only: a PT mapping's frames continue the film's path count).
 class IterationRenderer {
-   public:
+ public:
     IterationRenderer(const Scene& scene, const RenderSettings& st)
         : width_(scene.camera.width), height_(scene.camera.height), integrator_(prepared(scene, st)) {}
     int width() const { return width_; }
@@ -202,7 +212,7 @@ class IterationRenderer {
         return s.mapping;
     }
 
-   private:
+ private:
     static std::unique_ptr<Integrator> prepared(const Scene& scene, RenderSettings st) {
         if (!st.iterations && !(st.timeLimit > 0)) st.iterations = 1;  // the caller decides how many
         validateSettings(st);
@@ -212,5 +222,17 @@ class IterationRenderer {
     std::unique_ptr<Integrator> integrator_;
     RenderStats stats_;
 };
+
+// Per-pixel mean and variance of the mean over iterations 0 .. iterations-1 of an integrator, each alone.
+inline PixelEstimate iterationEstimate(const Scene& scene, const RenderSettings& st, uint32_t iterations) {
+    IterationRenderer r(scene, st);
+    PixelMoments moments(r.width(), r.height());
+    std::vector<float> frame;
+    for (uint32_t it = 0; it < iterations; ++it) {
+        r.iterate(it, frame);
+        moments.add(frame);
+    }
+    return moments.estimate();
+}
 
 }  // namespace rl

@@ -17,24 +17,10 @@ namespace {
 
 constexpr int kSize = 32;
 
-Scene smallScene(const std::string& spec, int size = kSize) {
-    warningsQuiet() = true;
-    Scene s = loadScene(spec);
-    s.camera.width = s.camera.height = size;
-    return s;
-}
-
 // Per-pixel mean and variance of the mean over `iterations` independent iterations.
 PixelEstimate bidirEstimate(const Scene& s, RenderSettings st, uint32_t iterations) {
     st.threads = 0;
-    IterationRenderer r(s, st);
-    PixelMoments moments(r.width(), r.height());
-    std::vector<float> frame;
-    for (uint32_t it = 0; it < iterations; ++it) {
-        r.iterate(it, frame);
-        moments.add(frame);
-    }
-    return moments.estimate();
+    return iterationEstimate(s, st, iterations);
 }
 
 PixelEstimate ptEstimate(const Scene& s, uint32_t iterations, uint32_t seed) {

@@ -56,15 +56,8 @@ TEST(BidirConsistent, VcmAgreesWithSmallVcmReference) {
     RenderSettings st;
     st.algorithm = parseAlgorithm("vcm");
     st.maxDepth = 10;
-    IterationRenderer r(s, st);
     const uint32_t iterations = 16;
-    PixelMoments moments(ref.width, ref.height);
-    std::vector<float> frame;
-    for (uint32_t it = 0; it < iterations; ++it) {
-        r.iterate(it, frame);
-        moments.add(frame);
-    }
-    PixelEstimate est = moments.estimate();
+    PixelEstimate est = iterationEstimate(s, st, iterations);
     std::vector<double>& mean = est.mean;
     std::vector<double>& var = est.varianceOfMean;
     std::vector<double> refMean(ref.rgb.begin(), ref.rgb.end());

@@ -1,4 +1,4 @@
-// BSDF models (render/bsdf.h): chi-square goodness of fit of every sampler against its pdf (after the
+// BSDF models (render/shading/bsdf.h): chi-square goodness of fit of every sampler against its pdf (after the
 // chi2 tests of Mitsuba and pbrt-v3), sample / evaluate consistency, reciprocity, energy, Fresnel and
 // microfacet identities, and the discrete (delta) lobes. Deterministic: every random stream has a fixed seed.
 #include <gtest/gtest.h>

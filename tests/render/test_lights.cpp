@@ -1,4 +1,4 @@
-// Tests of render/lights.h and scene/distribution.cpp with hand-built lights:
+// Tests of render/shading/lights.h and scene/distribution.cpp with hand-built lights:
 //  (a) the direct-lighting pdf integrates to 1 over the directions and the samples follow it
 //      (chi-square tests in the manner of Mitsuba's chi2 suite; E[1/pdf] = solid angle);
 //  (b) E[radiance cos / directPdfW] equals the analytic irradiance;

@@ -12,7 +12,9 @@
 
 #include "core/log.h"
 #include "render/driver/driver.h"
+#include "render_compare.h"
 #include "scene/scene_loader.h"
+#include "stats_util.h"
 
 namespace rl {
 namespace {
@@ -38,16 +40,6 @@ RenderResult render(const Scene& s, const char* mapping, uint32_t kernels, uint6
     return renderProgressive(s, st);
 }
 
-void expectSameImage(const RenderResult& ref, const RenderResult& r, const std::string& what) {
-    ASSERT_EQ(ref.image.rgb.size(), r.image.rgb.size());
-    size_t differing = 0;
-    for (size_t i = 0; i < ref.image.rgb.size(); ++i) differing += ref.image.rgb[i] != r.image.rgb[i];
-    EXPECT_EQ(differing, 0u) << what << ": values differing from the reference renderer";
-    EXPECT_EQ(ref.stats.rays, r.stats.rays) << what;
-    EXPECT_EQ(ref.stats.shadowRays, r.stats.shadowRays) << what;
-    EXPECT_EQ(ref.stats.droppedSamples, r.stats.droppedSamples) << what;
-}
-
 // smallvcm:1 (mirror and glass spheres: delta BSDFs, paths of very different lengths).
 // Frames of one path per pixel (the reference's iterations), and frames of 700 paths with a
 // 96-lane pool: frames straddle iterations, the pool regenerates many times per frame.
@@ -61,9 +53,9 @@ TEST(Mappings, EveryPtMappingReproducesTheReferenceBitwise) {
     for (const Case& c : kCases)
         for (uint64_t ppf : {uint64_t(0), uint64_t(700)}) {
             const RenderResult r = render(s, c.mapping, c.kernels, ppf, ppf ? 96 : 0);
-            expectSameImage(ref, r,
-                            std::string(c.mapping) + " kernels " + std::to_string(c.kernels) + " paths/frame " +
-                                std::to_string(ppf));
+            expectSameRender(ref, r,
+                             std::string(c.mapping) + " kernels " + std::to_string(c.kernels) + " paths/frame " +
+                                 std::to_string(ppf));
             uint64_t rays = 0, shadowRays = 0;
             for (const KernelStats& k : r.stats.mapping.kernels) rays += k.total.rays, shadowRays += k.total.shadowRays;
             EXPECT_EQ(rays, ref.stats.rays) << c.mapping;
@@ -76,14 +68,12 @@ TEST(Mappings, StreamingWithEmbreeReproducesTheReference) {
     warningsQuiet() = true;
     Scene s = loadScene("smallvcm:0");
     s.camera.width = s.camera.height = 24;
-    expectSameImage(render(s, nullptr, 0, 0, 0, "embree"), render(s, "streaming-mk", 2, 500, 64, "embree"),
-                    "streaming-mk/embree");
+    expectSameRender(render(s, nullptr, 0, 0, 0, "embree"), render(s, "streaming-mk", 2, 500, 64, "embree"),
+                     "streaming-mk/embree");
 }
 
 TEST(Mappings, MappingOfAnotherAlgorithmIsRejected) {
-    warningsQuiet() = true;
-    Scene s = loadScene("smallvcm:0");
-    s.camera.width = s.camera.height = 8;
+    Scene s = smallScene("smallvcm:0", 8);
     RenderSettings st;
     st.iterations = 1;
     st.algorithm = parseAlgorithm("bpt");

@@ -12,6 +12,7 @@
 
 #include "core/log.h"
 #include "render/driver/driver.h"
+#include "render_compare.h"
 #include "scene/scene_loader.h"
 #include "stats_util.h"
 
@@ -29,31 +30,19 @@ RenderResult render(const Scene& s, const char* algo, const char* mapping, uint3
     return renderProgressive(s, st);
 }
 
-void expectSame(const RenderResult& ref, const RenderResult& r, const std::string& what) {
-    ASSERT_EQ(ref.image.rgb.size(), r.image.rgb.size());
-    size_t differing = 0;
-    for (size_t i = 0; i < ref.image.rgb.size(); ++i) differing += ref.image.rgb[i] != r.image.rgb[i];
-    EXPECT_EQ(differing, 0u) << what << ": values differing from the reference renderer";
-    EXPECT_EQ(ref.stats.rays, r.stats.rays) << what;
-    EXPECT_EQ(ref.stats.shadowRays, r.stats.shadowRays) << what;
-    EXPECT_EQ(ref.stats.droppedSamples, r.stats.droppedSamples) << what;
-    ASSERT_EQ(ref.stats.bidir.size(), r.stats.bidir.size()) << what;
-    for (size_t i = 0; i < ref.stats.bidir.size(); ++i) {
-        EXPECT_EQ(ref.stats.bidir[i].connections, r.stats.bidir[i].connections) << what;
-        EXPECT_EQ(ref.stats.bidir[i].merges, r.stats.bidir[i].merges) << what;
-    }
-}
-
 struct Case {
     const char* algo;
     const char* mapping;
 };
-const Case kCases[] = {{"bpt", "naive-bpt"}, {"lvc-bpt", "lvc-bpt-sk"}, {"ppm", "ppm"},
-                       {"sppm", "sppm"},     {"pbpm", "pbpm"},          {"vcm", "vcm-sk"}};
+// Each runs the reference's sub-path steps, the multi-kernel ones storing NEE and connection contributions
+// before adding them: bit for bit the reference's image in a RAYLAB_STRICT_FP build; otherwise within the
+// rounding of the multiply-adds the compiler fuses differently in each context (render_compare.h).
+const Case kCases[] = {{"bpt", "naive-bpt"}, {"lvc-bpt", "lvc-bpt-sk"}, {"lvc-bpt", "lvc-bpt-mk"}, {"ppm", "ppm"},
+                       {"sppm", "sppm"},     {"pbpm", "pbpm"},          {"vcm", "vcm-sk"},         {"vcm", "vcm-mk"}};
 
 // smallvcm:1 (area light, mirror and glass) and smallvcm:0 (point light: delta vertices, splats), 32x24;
 // the default pool (one lane per path) and a pool of 96 lanes that regenerate many times per pass.
-TEST(MappingsBidir, EverySingleKernelMappingReproducesTheReferenceBitwise) {
+TEST(MappingsBidir, EveryMappingReproducesTheReferenceBitwise) {
     warningsQuiet() = true;
     for (const char* name : {"smallvcm:1", "smallvcm:0"}) {
         Scene s = loadScene(name);
@@ -64,7 +53,8 @@ TEST(MappingsBidir, EverySingleKernelMappingReproducesTheReferenceBitwise) {
             ASSERT_GT(ref.stats.rays, 0u);
             for (uint32_t pool : {0u, 96u}) {
                 const RenderResult r = render(s, c.algo, c.mapping, pool);
-                expectSame(ref, r, std::string(name) + " " + c.mapping + " pool " + std::to_string(pool));
+                expectSameRender(ref, r, std::string(name) + " " + c.mapping + " pool " + std::to_string(pool),
+                                 kStrictFp);
                 EXPECT_EQ(r.stats.mapping.mapping, c.mapping);
                 EXPECT_GT(r.stats.mapping.memoryBytes, 0u);
                 ASSERT_FALSE(r.stats.mapping.kernels.empty());
@@ -73,67 +63,7 @@ TEST(MappingsBidir, EverySingleKernelMappingReproducesTheReferenceBitwise) {
     }
 }
 
-// Per pixel and channel over `renders` single-iteration renders with seeds first, first + 1, ...: the mean
-// and the variance of the mean (every render an independent sample of iteration 0's estimator).
-PixelEstimate seedEstimate(const Scene& s, const char* algo, const char* mapping, uint32_t first, uint32_t renders) {
-    PixelEstimate e;
-    e.width = s.camera.width;
-    e.height = s.camera.height;
-    e.iterations = renders;
-    const size_t n = size_t(e.width) * e.height * 3;
-    std::vector<double> sum(n, 0.0), sum2(n, 0.0);
-    for (uint32_t k = 0; k < renders; ++k) {
-        RenderSettings st;
-        st.algorithm = parseAlgorithm(algo);
-        st.accel = parseAccel("bvh");
-        st.iterations = 1;
-        st.seed = first + k;
-        st.mapping.id = parseMapping(mapping ? mapping : "");
-        const Image img = renderProgressive(s, st).image;
-        for (size_t i = 0; i < n; ++i) sum[i] += img.rgb[i], sum2[i] += double(img.rgb[i]) * img.rgb[i];
-    }
-    e.mean.resize(n);
-    e.varianceOfMean.resize(n);
-    for (size_t i = 0; i < n; ++i) {
-        e.mean[i] = sum[i] / renders;
-        e.varianceOfMean[i] = std::max(0.0, sum2[i] / renders - e.mean[i] * e.mean[i]) / (renders - 1.0);
-    }
-    return e;
-}
-
-// The multi-kernel camera pass stores the contributions of NEE and the connections before it adds them,
-// so g++ cannot fuse their multiply-adds as it does inside traceCameraPath: the same samples, rounded
-// differently. Same seed: the same rays, values within rounding; other seeds: block z-tests against the
-// reference from per-pixel variances (Sidak threshold at family-wise alpha 1e-3).
-TEST(MappingsBidir, MultiKernelMappingsComputeTheReferenceEstimator) {
-    warningsQuiet() = true;
-    Scene s = loadScene("smallvcm:1");
-    s.camera.width = 32;
-    s.camera.height = 24;
-    for (const Case& c : {Case{"lvc-bpt", "lvc-bpt-mk"}, Case{"vcm", "vcm-mk"}}) {
-        const RenderResult ref = render(s, c.algo, nullptr);
-        for (uint32_t pool : {0u, 96u}) {
-            const RenderResult r = render(s, c.algo, c.mapping, pool);
-            const std::string what = std::string(c.mapping) + " pool " + std::to_string(pool);
-            EXPECT_EQ(ref.stats.rays, r.stats.rays) << what;
-            EXPECT_EQ(ref.stats.shadowRays, r.stats.shadowRays) << what;
-            size_t apart = 0;
-            for (size_t i = 0; i < ref.image.rgb.size(); ++i) {
-                const float a = ref.image.rgb[i], b = r.image.rgb[i];
-                apart += std::fabs(a - b) > 1e-4f * (std::fabs(a) + std::fabs(b)) + 1e-7f;
-            }
-            EXPECT_EQ(apart, 0u) << what << ": values beyond rounding of the reference";
-        }
-        const uint32_t renders = 48;
-        const PixelEstimate a = seedEstimate(s, c.algo, nullptr, 1000, renders);
-        const PixelEstimate b = seedEstimate(s, c.algo, c.mapping, 5000, renders);
-        const BlockTestResult t = blockZTest(a.mean, a.varianceOfMean, b.mean, &b.varianceOfMean, a.width, a.height, 8);
-        ASSERT_GT(t.blocks, 0);
-        EXPECT_LT(t.maxAbsZ, sidakThreshold(1e-3, t.blocks)) << c.mapping << ": " << t.worst;
-    }
-}
-
-void validateMapping(const char* algorithm, const char* mapping, uint32_t kernels) {
+void validateMappingOf(const char* algorithm, const char* mapping, uint32_t kernels) {
     RenderSettings st;
     st.algorithm = parseAlgorithm(algorithm);
     st.mapping.id = parseMapping(mapping);
@@ -143,12 +73,12 @@ void validateMapping(const char* algorithm, const char* mapping, uint32_t kernel
 }
 
 TEST(MappingsBidir, MappingOfAnotherAlgorithmIsRejected) {
-    EXPECT_THROW(validateMapping("bpt", "vcm-sk", 0), std::invalid_argument);
-    EXPECT_THROW(validateMapping("vcm", "naive-bpt", 0), std::invalid_argument);
-    EXPECT_THROW(validateMapping("pt", "ppm", 0), std::invalid_argument);
-    EXPECT_THROW(validateMapping("lvc-bpt", "lvc-bpt-sk", 2), std::invalid_argument);
-    EXPECT_THROW(validateMapping("vcm", "lvc-bpt-mk", 0), std::invalid_argument);
-    EXPECT_NO_THROW(validateMapping("sppm", "sppm", 0));
+    EXPECT_THROW(validateMappingOf("bpt", "vcm-sk", 0), std::invalid_argument);
+    EXPECT_THROW(validateMappingOf("vcm", "naive-bpt", 0), std::invalid_argument);
+    EXPECT_THROW(validateMappingOf("pt", "ppm", 0), std::invalid_argument);
+    EXPECT_THROW(validateMappingOf("lvc-bpt", "lvc-bpt-sk", 2), std::invalid_argument);
+    EXPECT_THROW(validateMappingOf("vcm", "lvc-bpt-mk", 0), std::invalid_argument);
+    EXPECT_NO_THROW(validateMappingOf("sppm", "sppm", 0));
     Scene s = loadScene("smallvcm:1");
     s.camera.width = 16;
     s.camera.height = 16;

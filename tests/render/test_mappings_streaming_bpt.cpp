@@ -20,13 +20,6 @@ namespace {
 constexpr int kSize = 32, kBlock = 8;
 constexpr uint32_t kIterations = 512;
 
-Scene smallScene(const std::string& spec, int size = kSize) {
-    warningsQuiet() = true;
-    Scene s = loadScene(spec);
-    s.camera.width = s.camera.height = size;
-    return s;
-}
-
 RenderSettings bptSettings(uint32_t seed, const std::string& mapping = "", uint32_t pool = 0) {
     RenderSettings st;
     st.algorithm = parseAlgorithm("bpt");
@@ -37,14 +30,7 @@ RenderSettings bptSettings(uint32_t seed, const std::string& mapping = "", uint3
 }
 
 PixelEstimate bptEstimate(const Scene& s, const RenderSettings& st, uint32_t iterations) {
-    IterationRenderer r(s, st);
-    PixelMoments m(r.width(), r.height());
-    std::vector<float> frame;
-    for (uint32_t it = 0; it < iterations; ++it) {
-        r.iterate(it, frame);
-        m.add(frame);
-    }
-    return m.estimate();
+    return iterationEstimate(s, st, iterations);
 }
 
 // The mapping's iterations: all of them, and the even / odd ones apart (multi-bpt's two phases).

@@ -108,9 +108,7 @@ TEST(PathTracer, ConstantEnvironmentInsideNothing) {
 
 // The image depends only on the seed and the iteration count.
 TEST(PathTracer, DeterministicAcrossThreadCounts) {
-    warningsQuiet() = true;
-    Scene s = loadScene("smallvcm:0");
-    s.camera.width = s.camera.height = 64;
+    Scene s = smallScene("smallvcm:0", 64);
     RenderSettings st;
     st.iterations = 4;
     st.seed = 7;
@@ -175,7 +173,6 @@ TEST(PathTracer, AgreesWithSmallVcmReference) {
     ASSERT_GT(r.blocks, 150);
     EXPECT_LT(r.maxAbsZ, sidakThreshold(1e-3, r.blocks)) << r.worst;
 }
-
 
 // Bitterli's Cornell box (Mitsuba XML) agrees with Tungsten's reference render
 // (1024x1024, 64 bounces = max_depth 65), compared at 128x128: our pixels

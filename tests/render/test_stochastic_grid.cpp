@@ -22,8 +22,10 @@ namespace {
 Scene whiteBox() {
     Scene s = loadScene("smallvcm:1");
     for (Material& m : s.materials)
-        if (m.type == BsdfType::Diffuse && maxComponent(m.diffuse) > 0.f) m.diffuse = Vec3(0.99f);
-        else if (m.type == BsdfType::Phong) m = Material{BsdfType::Diffuse, m.distribution, -1, 1, 0, Vec3(0.99f)};
+        if (m.type == BsdfType::Diffuse && maxComponent(m.diffuse) > 0.f)
+            m.diffuse = Vec3(0.99f);
+        else if (m.type == BsdfType::Phong)
+            m = Material{BsdfType::Diffuse, m.distribution, -1, 1, 0, Vec3(0.99f)};
     s.camera.width = s.camera.height = 32;
     return s;
 }

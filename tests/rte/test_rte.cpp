@@ -18,6 +18,7 @@
 #include "rte/rte_accel.h"
 #include "rte/rte_traverse.h"
 #include "rte/rte_two_level.h"
+#include "../common/shared_scene.h"
 #include "scene/scene_loader.h"
 #include "two_level_scene.h"
 
@@ -41,13 +42,7 @@ RteBuildOptions options(const TreeletCase& c) {
     return o;
 }
 
-std::unique_ptr<Scene> loadFile(const std::string& relative) {
-    bool quiet = warningsQuiet();
-    warningsQuiet() = true;  // geometry-only OBJs warn about missing materials
-    auto s = std::make_unique<Scene>(loadScene(std::string(RAYLAB_SHARED_SCENES) + "/" + relative));
-    warningsQuiet() = quiet;
-    return s;
-}
+std::unique_ptr<Scene> loadFile(const std::string& relative) { return loadSharedScene(relative); }
 
 // Origins uniform in the scene bounds, directions uniform on the sphere.
 std::vector<Ray> randomRays(const SceneView& v, size_t count, uint32_t seed) {

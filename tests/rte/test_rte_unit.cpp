@@ -16,19 +16,14 @@
 #include "rte/rte_accel.h"
 #include "rte/rte_traverse.h"
 #include "rte/rte_unit.h"
+#include "../common/shared_scene.h"
 #include "scene/scene_loader.h"
 #include "two_level_scene.h"
 
 namespace rl {
 namespace {
 
-std::unique_ptr<Scene> loadFile(const std::string& relative) {
-    bool quiet = warningsQuiet();
-    warningsQuiet() = true;
-    auto s = std::make_unique<Scene>(loadScene(std::string(RAYLAB_SHARED_SCENES) + "/" + relative));
-    warningsQuiet() = quiet;
-    return s;
-}
+std::unique_ptr<Scene> loadFile(const std::string& relative) { return loadSharedScene(relative); }
 
 // Rays from a box around the scene toward points inside it (coherent-ish, like
 // primary rays), and short random rays from inside (like AO rays).
@@ -101,7 +96,8 @@ bool hitsTriangleAt(const RteAccel& a, uint32_t prim, const Ray& ray, float t) {
         const uint32_t addr = a.triAddress(r);
         if (rteLoadU32(a.bytes.data(), addr + 12) != prim) continue;
         auto vec = [&](uint32_t o) {
-            return Vec3(rteLoadF32(a.bytes.data(), o), rteLoadF32(a.bytes.data(), o + 4), rteLoadF32(a.bytes.data(), o + 8));
+            return Vec3(rteLoadF32(a.bytes.data(), o), rteLoadF32(a.bytes.data(), o + 4),
+                        rteLoadF32(a.bytes.data(), o + 8));
         };
         Vec3 v0 = vec(addr), e1 = vec(addr + 16) - v0, e2 = vec(addr + 32) - v0;
         float th, u, v;
@@ -195,7 +191,7 @@ TEST(RteUnit, AdvanceEqualsTickingEveryCycle) {
     std::vector<Ray> rays = testRays(v, 400, 3);
     for (bool treelets : {false, true}) {
         RteConfig c = config(treelets, true);
-        c.treeletBytes = 96;  // the box has ~20 nodes: force several treelets
+        c.treeletBytes = 96;           // the box has ~20 nodes: force several treelets
         c.stackMemoryBytes = 64 * 36;  // one entry per thread: spills
         RteAccel a = build(v, RteAccelKind::BKd, treelets, c);
         SimRun fast = simulate(a, c, rays), slow = simulate(a, c, rays, true);
@@ -211,7 +207,8 @@ TEST(RteUnit, AdvanceEqualsTickingEveryCycle) {
         EXPECT_EQ(f.traversalIdleCycles, s.traversalIdleCycles);
         for (size_t i = 0; i < rays.size(); ++i) ASSERT_EQ(fast.results[i].doneCycle, slow.results[i].doneCycle);
         if (treelets) {
-            EXPECT_GT(f.queueSwitches, 1u) << a.treeletBytes.size() << " treelets, " << f.treeletCrossings << " crossings, nodes " << a.numNodes;
+            EXPECT_GT(f.queueSwitches, 1u)
+                << a.treeletBytes.size() << " treelets, " << f.treeletCrossings << " crossings, nodes " << a.numNodes;
         }
     }
 }

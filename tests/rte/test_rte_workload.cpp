@@ -58,8 +58,8 @@ struct SimRun {
     RteStats stats;
     RteValidation validation;
 };
-SimRun run(const SceneView& v, const std::string& which, const std::string& workload, RteAccelKind kind, RteShader shader,
-        bool treelets, bool l2, uint32_t maxDepth = 8) {
+SimRun run(const SceneView& v, const std::string& which, const std::string& workload, RteAccelKind kind,
+           RteShader shader, bool treelets, bool l2, uint32_t maxDepth = 8) {
     RteConfig cfg;
     cfg.treelets = treelets, cfg.l2 = l2;
     RteBuildOptions bo;
@@ -152,7 +152,7 @@ TEST(RteWorkload, PathTracerEqualsTracePath) {
     EXPECT_EQ(countDifferingPixels(tail.workload->image(), ref, 1e-5f), 0u);
     double sum = 0;
     for (float x : ref.rgb) sum += x;
-    EXPECT_GT(sum, 1.0);  // the light reaches the camera
+    EXPECT_GT(sum, 1.0);                       // the light reaches the camera
     EXPECT_GT(tail.stats.rays, 2u * 24 * 24);  // extension and shadow rays beyond the camera rays
 }
 
@@ -183,8 +183,8 @@ TEST(RteWorkload, StatisticsShowTheEffects) {
     EXPECT_GT(l2.nodeL2.hits + l2.vertexL2.hits, 0u);
     EXPECT_LT(l2.cycles, plain.cycles);
     std::printf("[ sibenik 32x32 ao16 ] cycles: tail %llu, continuation %llu, treelets %llu, l2 %llu\n",
-                (unsigned long long)plain.cycles, (unsigned long long)cont.cycles,
-                (unsigned long long)treelets.cycles, (unsigned long long)l2.cycles);
+                (unsigned long long)plain.cycles, (unsigned long long)cont.cycles, (unsigned long long)treelets.cycles,
+                (unsigned long long)l2.cycles);
 }
 
 TEST(RteWorkload, RejectsBadInput) {

@@ -105,8 +105,8 @@ TEST_P(CliAlgorithm, RendersEverySharedScene) {
     const std::string algo = "--algo " + GetParam();
     for (int i = 0; i < 4; ++i) expectRenders("smallvcm:" + std::to_string(i), algo);
     expectRenders(shared("bitterli-cornell-box/scene.xml"), algo);
-    for (const char* name : {"Original", "Sphere", "Glossy", "Mirror", "Water", "Empty-CO", "Empty-RG",
-                             "Empty-Squashed", "Empty-White"})
+    for (const char* name :
+         {"Original", "Sphere", "Glossy", "Mirror", "Water", "Empty-CO", "Empty-RG", "Empty-Squashed", "Empty-White"})
         expectRenders(shared(std::string("cornell-box-mcguire/CornellBox-") + name + ".obj"), algo);
     for (const char* sc : {"sibenik/sibenik.obj", "dabrovic-sponza/sponza.obj", "stanford-bunny/bunny.obj"})
         expectRenders(shared(sc), algo + " --sun 0.3 -1 -0.4 5 --env 0.4");
@@ -158,6 +158,70 @@ TEST(Cli, BadInputFailsClearly) {
     expectFails("render smallvcm:1 --spp 1 --size 10by10", "10by10");
     expectFails("diff /nonexistent/a.exr /nonexistent/b.exr", "/nonexistent/a.exr");
     expectFails("render smallvcm:1 --spp 1 -o /nonexistent/dir/out.exr", "/nonexistent/dir/out.exr");
+    expectFails("render smallvcm:1 --spp 1 --stats /nonexistent/dir/s.json", "--stats");
+    expectFails("render smallvcm:1 --spp 1 --mapping nosuchmapping", "--mapping 'nosuchmapping'");
+    expectFails("render smallvcm:1 --spp 1 --algo vcm --mapping naive-bpt", "maps --algo bpt, not --algo vcm");
+    expectFails("render smallvcm:1 --spp 1 --mapping naive-mk --kernels 2", "--kernels does not apply");
+    expectFails("render smallvcm:1 --spp 1 --mapping regeneration-mk --kernels 4", "--kernels 4");
+    expectFails("render smallvcm:1 --spp 1 --device gpu", "--device 'gpu'");
+    expectFails("render smallvcm:1 --spp 1 --algo vcm --device cuda", "does not run on --device cuda");
+    expectFails("render smallvcm:1 --spp 1 --mis nosuch", "--mis 'nosuch'");
+    expectFails("render smallvcm:1 --spp 1 --accel nosuch", "--accel 'nosuch'");
+}
+
+// `raylab list` prints the catalog: every algorithm and mapping with its devices and kernel configurations.
+TEST(Cli, ListPrintsTheCatalog) {
+    RunResult r = runRaylab("list");
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    for (const char* name : {"pt",
+                             "eye",
+                             "lt",
+                             "bpt",
+                             "lvc-bpt",
+                             "ppm",
+                             "sppm",
+                             "pbpm",
+                             "vcm",
+                             "naive-mk",
+                             "regeneration-mk",
+                             "streaming-mk",
+                             "naive-bpt",
+                             "streaming-bpt",
+                             "multi-bpt",
+                             "lvc-bpt-mk",
+                             "vcm-sk",
+                             "vcm-mk",
+                             "stochastic-rectified",
+                             "kdtree",
+                             "embree",
+                             "cuda"})
+        EXPECT_NE(r.output.find(std::string(" ") + name + " "), std::string::npos) << name << "\n" << r.output;
+    EXPECT_NE(r.output.find("--kernels 1|2|3|4"), std::string::npos) << r.output;
+}
+
+// A mapping implies its algorithm: no --algo needed, and the stats name both.
+TEST(Cli, MappingImpliesItsAlgorithm) {
+    fs::path stats = tempDir() / "implied.json";
+    RunResult r = runRaylab("render smallvcm:3 --mapping naive-bpt --size 32x32 --spp 1 --quiet -o " +
+                            (tempDir() / "implied.exr").string() + " --stats " + stats.string());
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    nlohmann::json j = nlohmann::json::parse(std::ifstream(stats));
+    EXPECT_EQ(j["algo"], "bpt");
+    EXPECT_EQ(j["mapping"], "naive-bpt");
+    EXPECT_EQ(j["device"], "cpu");
+}
+
+// --device cuda: renders on a GPU, or says clearly that there is none (exit code 3), never crashes.
+TEST(Cli, CudaDeviceRendersOrSaysWhyNot) {
+    fs::path out = tempDir() / "cuda.exr";
+    RunResult r = runRaylab("render smallvcm:1 --device cuda --size 32x32 --spp 2 --quiet -o " + out.string());
+    if (r.exitCode == 3) {
+        EXPECT_NE(r.output.find("--device cuda"), std::string::npos) << r.output;
+        EXPECT_FALSE(fs::exists(out));
+        return;
+    }
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_TRUE(fs::exists(out));
 }
 
 }  // namespace

@@ -34,11 +34,28 @@ TEST(RteCli, WritesJsonWithTheRequiredKeys) {
     EXPECT_NE(r.output.find("hits / line accesses"), std::string::npos) << r.output;
     std::ifstream f(json);
     nlohmann::json j = nlohmann::json::parse(f);
-    for (const char* key : {"mismatches", "rays", "cycles", "mrays_per_s", "l1_node_hit_rate", "l1_vertex_hit_rate",
-                            "l2_node_hit_rate", "l2_vertex_hit_rate", "l1_bandwidth_gbps", "l2_bandwidth_gbps",
-                            "ray_bandwidth_gbps", "mem_bandwidth_gbps", "ray_latency_cycles", "queue_switches",
-                            "avg_queue_size", "stack_spill_bytes", "sim_rays_per_host_s", "sim_cycles_per_host_s",
-                            "ties", "config", "scene", "options"})
+    for (const char* key : {"mismatches",
+                            "rays",
+                            "cycles",
+                            "mrays_per_s",
+                            "l1_node_hit_rate",
+                            "l1_vertex_hit_rate",
+                            "l2_node_hit_rate",
+                            "l2_vertex_hit_rate",
+                            "l1_bandwidth_gbps",
+                            "l2_bandwidth_gbps",
+                            "ray_bandwidth_gbps",
+                            "mem_bandwidth_gbps",
+                            "ray_latency_cycles",
+                            "queue_switches",
+                            "avg_queue_size",
+                            "stack_spill_bytes",
+                            "sim_rays_per_host_s",
+                            "sim_cycles_per_host_s",
+                            "ties",
+                            "config",
+                            "scene",
+                            "options"})
         EXPECT_TRUE(j.contains(key)) << key;
     EXPECT_EQ(j["mismatches"].get<uint64_t>(), 0u);
     EXPECT_GT(j["rays"].get<uint64_t>(), 16u * 16u);

@@ -6,8 +6,6 @@
 // their pixels. So the image depends only on (seed, iteration), and for
 // lvc-bpt / vcm on the cache capacity (grown after an overflow), never on the
 // thread count or the scheduling.
-#include "render/bidir/bidir_params.h"
-
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -16,6 +14,7 @@
 
 #include "accel/ray_caster.h"
 #include "core/parallel.h"
+#include "render/bidir/bidir_params.h"
 #include "render/bidir/vcm_camera.h"
 #include "render/bidir/vcm_light.h"
 #include "render/integrators/cpu_integrators.h"
@@ -34,14 +33,22 @@ double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock:
 
 BidirMode modeOf(Algorithm a) {
     switch (a) {
-        case Algorithm::Lt: return BidirMode::LightTrace;
-        case Algorithm::Bpt: return BidirMode::Bpt;
-        case Algorithm::LvcBpt: return BidirMode::LvcBpt;
-        case Algorithm::Ppm: return BidirMode::Ppm;
-        case Algorithm::Sppm: return BidirMode::Sppm;
-        case Algorithm::Pbpm: return BidirMode::Pbpm;
-        case Algorithm::Vcm: return BidirMode::Vcm;
-        default: break;
+        case Algorithm::Lt:
+            return BidirMode::LightTrace;
+        case Algorithm::Bpt:
+            return BidirMode::Bpt;
+        case Algorithm::LvcBpt:
+            return BidirMode::LvcBpt;
+        case Algorithm::Ppm:
+            return BidirMode::Ppm;
+        case Algorithm::Sppm:
+            return BidirMode::Sppm;
+        case Algorithm::Pbpm:
+            return BidirMode::Pbpm;
+        case Algorithm::Vcm:
+            return BidirMode::Vcm;
+        default:
+            break;
     }
     throw std::invalid_argument(std::string("not a bidirectional algorithm: '") + nameOf(a) + "'");
 }
@@ -243,7 +250,8 @@ struct BidirIntegrator : Integrator {
             }
         });
         pathStart[numPaths] = uint32_t(stored);
-        if (is.droppedVertices) capacity = uint64_t(std::ceil(double(produced) * kCacheHeadroom));  // grow, never drop silently
+        if (is.droppedVertices)
+            capacity = uint64_t(std::ceil(double(produced) * kCacheHeadroom));  // grow, never drop silently
         grid.setArrivalKeys(arrival.data());
         if (p.useVM) grid.build(gridType, queryMode, positions.data(), uint32_t(stored), p.radius, p.seed, it);
         is.buildSeconds = since(t0);

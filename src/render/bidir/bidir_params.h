@@ -17,8 +17,7 @@ VcmParams bidirBaseParams(const SceneView& view, const RenderSettings& st, uint3
 VcmParams bidirIterationParams(const VcmParams& base, float baseRadius, float alpha, uint32_t it);
 
 // Thesis Algorithm LVC-BPT, preparation: 10,000 light paths estimate the vertices per path (line 4101).
-constexpr uint32_t kLvcPreparationPaths = 10000;
-constexpr uint32_t kLvcPreparationIteration = 0xfffffff0u;  // a key no rendering iteration uses
+constexpr uint32_t kLvcPreparationPaths = 10000;  // their iteration key is kLvcPreparationIteration
 // The light vertex cache holds 10 % more than the estimate and grows by 10 % after an overflow.
 constexpr double kCacheHeadroom = 1.1;
 

@@ -5,6 +5,7 @@
 // LVC-BPT), and merging with the light vertices near the vertex (eqs. 38-39).
 #pragma once
 
+#include "render/bidir/camera_subpath.h"
 #include "render/bidir/vcm_common.h"
 
 namespace rl {
@@ -22,8 +23,7 @@ struct LightVertexSet {
 // Connection of camera vertex b (state st) to light vertex v before its visibility test (report eqs. 40-41):
 // the throughput-free contribution (black: no connection, no shadow ray) and the shadow ray that decides it.
 RL_HD inline Vec3 connectionContribution(const SceneView& s, const VcmParams& p, const VertexBsdf& b, const Vec3& x,
-                                         const SubpathState& st, const LightVertex& v, BidirCounters& c,
-                                         Ray& shadow) {
+                                         const SubpathState& st, const LightVertex& v, BidirCounters& c, Ray& shadow) {
     Vec3 d = v.position - x;
     float dist2 = lengthSquared(d);
     if (!(dist2 > 0.f)) return Vec3(0.f);
@@ -117,55 +117,30 @@ RL_HD inline bool splitDiffuseGlossy(const Material& m, const Vec3& kd, Material
     if (!twoLobes) return false;
     diffusePart = m;
     glossyPart = m;
-    if (m.type == BsdfType::Plastic) {
-        // The coat's Fresnel weighting stays on both parts.
-        diffusePart.specular = Vec3(0.f);
-    } else {
-        diffusePart.specular = Vec3(0.f);
-    }
+    diffusePart.specular = Vec3(0.f);  // for Plastic the coat's Fresnel weighting stays on both parts
     glossyPart.diffuse = Vec3(0.f);
     glossyPart.diffuseTexture = -1;
     return true;
 }
 
-// One camera path for pixel (px, py). `query(p, r, positions, visit(idx, weight))`: the photon search.
+// One camera path for pixel (px, py), over the camera sub-path's steps (camera_subpath.h). `query(p, r, positions,
+// visit(idx, weight))`: the photon search.
 template <class Tracer, class Query>
 RL_HD Vec3 traceCameraPath(const SceneView& s, const Tracer& tracer, const VcmParams& p, uint32_t px, uint32_t py,
                            uint32_t iteration, const LightVertexSet& lv, const Query& query, BidirCounters& c) {
     const uint32_t pixel = py * uint32_t(s.camera.width) + px;
-    Sampler rng(p.seed, iteration, pixel);
-    Ray ray = cameraRay(s, rng, px, py);
+    Sampler rng(cameraKey(p), iteration, pixel);
     SubpathState st;
-    st.dVCM = p.mis(p.numLightPaths / cameraPdfW(p, dot(s.camera.forward, ray.dir)));
-    const float pick = lightSelectionPdf(s);
+    Ray ray = startCameraPath(s, p, rng, pixel, st);
     const bool sppm = p.mode == BidirMode::Sppm;
     Vec3 color(0.f);
     for (st.pathLength = 1;; ++st.pathLength) {
-        Hit hit;
-        ++c.rays;
-        Vec3 dir = normalize(ray.dir);
-        if (!tracer.intersect(ray, hit)) {
-            for (uint32_t i = 0; i < s.numBackgroundLights; ++i) {
-                float directPdfW = 0.f, emissionPdfW = 0.f;
-                Vec3 le = backgroundRadiance(s, s.lights[s.backgroundLights[i]], dir, &directPdfW, &emissionPdfW);
-                if (!isBlack(le)) color += st.throughput * le * misCameraHit(p, st, directPdfW, emissionPdfW, pick);
-            }
-            break;
-        }
-        SurfaceHit sh = computeSurfaceHit(s, ray, hit);
-        float dist = hit.t * length(ray.dir);
-        const Material& mat = s.materials[sh.material];
-        Vec3 kd = diffuseReflectance(s, mat, sh.uv);
-        VertexBsdf b = makeVertexBsdf(mat, kd, sh.shadingNormal, sh.geometricNormal, -dir, TransportMode::Radiance);
-        misAtArrival(p, st, dist * dist, fabsf(dot(dir, sh.geometricNormal)), true);
-        if (sh.light >= 0) {
-            float directPdfA = 0.f, emissionPdfW = 0.f;
-            Vec3 le =
-                areaLightRadiance(s, s.lights[sh.light], sh.position, ray.dir, &directPdfA, &emissionPdfW, &ray.origin);
-            if (!isBlack(le)) color += st.throughput * le * misCameraHit(p, st, directPdfA, emissionPdfW, pick);
-        }
-        if (st.pathLength >= p.maxDepth) break;
-        if ((dot(b.woWorld, sh.geometricNormal) > 0.f) != (b.wo.z > 0.f)) break;
+        CameraVertex cv;
+        if (arriveAtCameraVertex(s, tracer, p, ray, st, true, color, cv, c) != CameraArrival::AtVertex) break;
+        const SurfaceHit& sh = cv.sh;
+        const VertexBsdf& b = cv.b;
+        const Material& mat = *b.mat;
+        const Vec3& kd = b.kd;
         bool nonDelta = !isPurelySpecular(mat);
         if (nonDelta && p.useVC) {
             color += st.throughput * directIllumination(s, tracer, p, b, sh.position, st, rng, c);

@@ -8,10 +8,10 @@
 #include "core/rng.h"
 #include "core/sampling.h"
 #include "render/bidir/vcm_mis.h"
+#include "render/integrators/path_tracer.h"
 #include "render/shading/bsdf.h"
 #include "render/shading/interaction.h"
 #include "render/shading/lights.h"
-#include "render/integrators/path_tracer.h"
 
 namespace rl {
 
@@ -55,6 +55,14 @@ struct SubpathState {
     bool specularPath = true;  // camera: every vertex so far delta (or, in sppm, glossy-continued)
 };
 
+// Sampler keys of the bidirectional family, defined once: the camera sub-path of pixel i is
+// Sampler(cameraKey(p), iteration, i), light sub-path i is Sampler(lightKey(p), iteration, i).
+constexpr uint32_t kLightSubpathSalt = 0x6c8e9cf5u;
+// The iteration key of LVC-BPT's preparation pass (thesis line 4101): one no rendering iteration uses.
+constexpr uint32_t kLvcPreparationIteration = 0xfffffff0u;
+RL_HD inline uint32_t cameraKey(const VcmParams& p) { return p.seed; }
+RL_HD inline uint32_t lightKey(const VcmParams& p) { return p.seed ^ kLightSubpathSalt; }
+
 // The BSDF of one vertex in world terms.
 struct VertexBsdf {
     const Material* mat;
@@ -78,6 +86,23 @@ RL_HD inline VertexBsdf makeVertexBsdf(const Material& m, const Vec3& kd, const 
     b.contProb = continuationProbability(m, kd, b.wo);
     b.mode = mode;
     return b;
+}
+
+// The vertex a sub-path stores for connections and merging (light vertices, BPT's camera vertices).
+RL_HD inline LightVertex storedVertex(const SurfaceHit& sh, const SubpathState& st, const VertexBsdf& b) {
+    LightVertex v;
+    v.position = sh.position;
+    v.throughput = st.throughput;
+    v.shadingNormal = sh.shadingNormal;
+    v.geometricNormal = sh.geometricNormal;
+    v.wo = b.woWorld;
+    v.kd = b.kd;
+    v.material = sh.material;
+    v.pathLength = st.pathLength;
+    v.dVCM = st.dVCM;
+    v.dVC = st.dVC;
+    v.dVM = st.dVM;
+    return v;
 }
 
 // Veach's adjoint BSDF correction for shading normals (thesis/Veach ch. 5, eq. 5.19), applied to light
@@ -137,8 +162,6 @@ RL_HD inline bool scatter(const VcmParams& p, const VertexBsdf& b, Sampler& rng,
 RL_HD inline float cameraPdfW(const VcmParams& p, float cosAtCamera) {
     return p.pixelsPerUnitArea / (cosAtCamera * cosAtCamera * cosAtCamera);
 }
-
-RL_HD inline bool isFiniteMeasure(const Vec3& c) { return isFiniteVec(c); }
 
 struct BidirCounters {
     uint64_t rays = 0, shadowRays = 0, connections = 0, merges = 0, dropped = 0;

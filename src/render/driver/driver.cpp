@@ -5,6 +5,7 @@
 #include <string>
 
 #include "core/parallel.h"
+#include "gpu/cuda_integrators.h"
 
 namespace rl {
 
@@ -31,8 +32,12 @@ RenderResult renderProgressive(const Scene& scene, const RenderSettings& st, con
     auto t0 = Clock::now();
     std::unique_ptr<Integrator> integrator = makeIntegrator(scene, st);
     stats.prepareSeconds = since(t0);
-    if (stats.device.empty())
-        stats.device = "cpu: " + std::to_string(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)) + " threads";
+    stats.device =
+        st.device == Device::Cuda
+            ? "cuda: " + cudaDeviceDescription()
+            : "cpu: " +
+                  std::to_string(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)) +
+                  " threads";
 
     Film film(width, height);
     const uint64_t targetPaths = uint64_t(st.iterations) * film.pixels();  // 0: until the time limit

@@ -13,9 +13,12 @@ std::unique_ptr<Integrator> makeIntegrator(const Scene& scene, const RenderSetti
     switch (family) {
         case MappingFamily::None:
             return info(algorithmOf(st)).bidirectional ? makeBidirIntegrator(scene, st) : makePtIntegrator(scene, st);
-        case MappingFamily::Pt: return makePtMappingIntegratorCpu(scene, st);
-        case MappingFamily::Bidir: return makeBidirMappingIntegratorCpu(scene, st);
-        case MappingFamily::OwnBpt: return makeOwnBptMappingIntegratorCpu(scene, st);
+        case MappingFamily::Pt:
+            return makePtMappingIntegratorCpu(scene, st);
+        case MappingFamily::Bidir:
+            return makeBidirMappingIntegratorCpu(scene, st);
+        case MappingFamily::OwnBpt:
+            return makeOwnBptMappingIntegratorCpu(scene, st);
     }
     throw std::invalid_argument("no integrator for these settings");
 }

@@ -10,7 +10,7 @@ namespace rl {
 
 // pt, eye: one path per pixel per iteration (integrators/pt_integrator.cpp).
 std::unique_ptr<Integrator> makePtIntegrator(const Scene& scene, const RenderSettings& settings);
-// lt, bpt, lvc-bpt, ppm, sppm, pbpm, vcm (bidir/bidir_renderer.cpp).
+// lt, bpt, lvc-bpt, ppm, sppm, pbpm, vcm (bidir/bidir_integrator.cpp).
 std::unique_ptr<Integrator> makeBidirIntegrator(const Scene& scene, const RenderSettings& settings);
 // The mappings on the CPU back end: PT (mapping/pt), the reference bidirectional estimators
 // (mapping/bidir) and the thesis's own BPT estimators streaming-bpt, multi-bpt (mapping/bpt).

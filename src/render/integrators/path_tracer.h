@@ -64,9 +64,9 @@ RL_HD inline Sampler pixelSampler(const SceneView& s, const PathTracerParams& p,
 struct PathVertexState {
     Ray ray;  // the ray that finds the next vertex
     Vec3 throughput{1.f}, radiance{0.f};
-    float lastPdfW = 1.f;      // solid-angle pdf of the BSDF sample that produced `ray`
-    uint32_t depth = 1;        // segments of the path up to the vertex `ray` finds
-    uint32_t dimension = 0;    // the path Sampler's next dimension
+    float lastPdfW = 1.f;       // solid-angle pdf of the BSDF sample that produced `ray`
+    uint32_t depth = 1;         // segments of the path up to the vertex `ray` finds
+    uint32_t dimension = 0;     // the path Sampler's next dimension
     uint32_t lastSpecular = 1;  // `ray` is the camera ray or a delta BSDF sample
 };
 
@@ -143,8 +143,8 @@ RL_HD inline bool shadeVertex(const SceneView& s, const PathTracerParams& p, Pat
             BsdfEval e = evaluateBsdf(mat, kd, wo, wi, TransportMode::Radiance);
             if (sameSide && !isBlack(e.f)) {
                 q.ray = spawnShadowRay(sh.position, sh.geometricNormal, ls.dirToLight, ls.distance);
-                float w = isDeltaLight(light) ? 1.f
-                                              : misWeight(p.heuristic, ls.directPdfW * selectPdf, e.pdf * contProb);
+                float w =
+                    isDeltaLight(light) ? 1.f : misWeight(p.heuristic, ls.directPdfW * selectPdf, e.pdf * contProb);
                 q.radianceIfVisible =
                     st.radiance + st.throughput * ls.radiance * e.f * (fabsf(wi.z) * w / (ls.directPdfW * selectPdf));
                 q.valid = true;

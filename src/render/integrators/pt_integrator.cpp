@@ -14,7 +14,9 @@ template <class Tracer>
 class PtIntegrator : public Integrator {
  public:
     PtIntegrator(const Tracer& tracer, const Scene& scene, const RenderSettings& st)
-        : tracer_(tracer), view_(scene.view()), params_(pathTracerParams(scene, st)),
+        : tracer_(tracer),
+          view_(scene.view()),
+          params_(pathTracerParams(scene, st)),
           eyeLight_(algorithmOf(st) == Algorithm::Eye) {}
 
     void iterate(uint32_t it, Film& film, RenderStats& stats) override {

@@ -1,9 +1,9 @@
 // The resolved PT mapping settings and the SIMT statistics table (render/mapping/mapping.h).
+#include "render/mapping/mapping.h"
+
 #include <cstdio>
 #include <stdexcept>
 #include <string>
-
-#include "render/mapping/mapping.h"
 
 namespace rl {
 

@@ -11,12 +11,9 @@
 
 #include "render/catalog.h"
 #include "render/mapping/simt.h"
+#include "render/mapping/simt_target.h"
 
 namespace rl {
-
-// Persistent lanes / path-state slots of the regeneration and streaming
-// mappings: an H100's resident threads (132 SMs x 2048).
-constexpr uint32_t kDefaultPoolSize = 132 * 2048;
 
 struct MappingConfig {
     Mapping id = Mapping::None;  // None: no mapping (the reference renderer)

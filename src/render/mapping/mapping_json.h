@@ -1,5 +1,5 @@
 // The SIMT statistics of a mapping as JSON, the same for `raylab render
-// --stats` and `raylab-gpu --stats` (header-only: nlohmann_json is linked by the commands).
+// --stats` and `raylab render --stats` (header-only: nlohmann_json is linked by the commands).
 #pragma once
 
 #include <nlohmann/json.hpp>

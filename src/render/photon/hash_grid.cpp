@@ -1,10 +1,11 @@
 // Host builds of the hash grids (thesis Algorithm 1 and 4.5.2). The passes
 // run with TBB and std::atomic_ref counters, as a GPU runs them with atomicAdd.
+#include "render/photon/hash_grid.h"
+
 #include <algorithm>
 #include <atomic>
 
 #include "core/parallel.h"
-#include "render/photon/hash_grid.h"
 
 namespace rl {
 
@@ -70,7 +71,7 @@ uint32_t selectStochasticPhotons(bool rectified, uint32_t seed, uint32_t iterati
             kept[s] = kInvalidId;
             if (end == begin) return;
             occupied.fetch_add(1u, std::memory_order_relaxed);
-            if (!rectified) {  // Hachisuka and Jensen 2010: every photon writes, the last one stays
+            if (!rectified) {                      // Hachisuka and Jensen 2010: every photon writes, the last one stays
                 uint32_t last = indices[end - 1];  // indices within a cell are sorted
                 if (arrivalKeys)
                     for (uint32_t k = begin; k < end; ++k)

@@ -1,9 +1,9 @@
 // Host builds of the point kd-trees (thesis 2.4.2, Figure 2.17).
+#include "render/photon/kdtree.h"
+
 #include <tbb/parallel_invoke.h>
 
 #include <algorithm>
-
-#include "render/photon/kdtree.h"
 
 namespace rl {
 namespace {

@@ -36,9 +36,9 @@ void PhotonSearch::buildGrid(const Vec3* positions, uint32_t count, float radius
         stats_.bytes = 4ull * (uint64_t(g.tableSize) + g.indexCount);
     } else {
         buildFullHashGrid(g, positions, count, scratchEnds_, scratchIndices_, scratchSlots_);
-        stats_.storedPhotons = selectStochasticPhotons(view_.type == PhotonGridType::StochasticRectified, seed,
-                                                       iteration, scratchEnds_, scratchIndices_, cells_, indices_,
-                                                       arrivalKeys_);
+        stats_.storedPhotons =
+            selectStochasticPhotons(view_.type == PhotonGridType::StochasticRectified, seed, iteration, scratchEnds_,
+                                    scratchIndices_, cells_, indices_, arrivalKeys_);
         g.indexCount = g.tableSize;
         stats_.bytes = 8ull * g.tableSize;  // count + kept photon index per cell
     }

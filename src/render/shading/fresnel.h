@@ -1,5 +1,5 @@
 // Fresnel reflectance of smooth interfaces (unpolarized light) and the
-// geometric helpers of specular reflection / refraction used by render/bsdf.h.
+// geometric helpers of specular reflection / refraction used by render/shading/bsdf.h.
 #pragma once
 
 #include "core/vec.h"

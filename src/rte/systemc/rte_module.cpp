@@ -44,11 +44,16 @@ void RteTlmSourceExtension::copy_from(const tlm::tlm_extension_base& other) {
 
 const char* rteMemorySourceName(RteMemoryRequest::Source source) {
     switch (source) {
-        case RteMemoryRequest::Source::NodeCache: return "node cache";
-        case RteMemoryRequest::Source::VertexCache: return "vertex cache";
-        case RteMemoryRequest::Source::L2: return "L2";
-        case RteMemoryRequest::Source::Rays: return "rays";
-        case RteMemoryRequest::Source::Stack: return "stack";
+        case RteMemoryRequest::Source::NodeCache:
+            return "node cache";
+        case RteMemoryRequest::Source::VertexCache:
+            return "vertex cache";
+        case RteMemoryRequest::Source::L2:
+            return "L2";
+        case RteMemoryRequest::Source::Rays:
+            return "rays";
+        case RteMemoryRequest::Source::Stack:
+            return "stack";
     }
     return "?";
 }
@@ -111,7 +116,7 @@ void RteMemoryTarget::b_transport(tlm::tlm_generic_payload& trans, sc_time& dela
 // The unit's RteMemory, through the initiator socket
 
 class RteModule::TlmMemory final : public RteMemory {
-public:
+ public:
     explicit TlmMemory(RteModule& module) : module_(module) { trans_.set_extension(&source_); }
     ~TlmMemory() override { trans_.clear_extension(&source_); }
 
@@ -152,7 +157,7 @@ public:
         return since / p + (since % p ? 1 : 0);
     }
 
-private:
+ private:
     RteModule& module_;
     tlm::tlm_generic_payload trans_;
     RteTlmSourceExtension source_;
@@ -180,9 +185,7 @@ RteModule::RteModule(sc_core::sc_module_name name, const RteAccel& accel, const 
 
 RteModule::~RteModule() = default;
 
-sc_time RteModule::cycleTime(uint64_t cycle) const {
-    return t0_ + sc_time::from_value(cycle * period_.value());
-}
+sc_time RteModule::cycleTime(uint64_t cycle) const { return t0_ + sc_time::from_value(cycle * period_.value()); }
 
 void RteModule::stop(bool finished) {
     stopped_ = true;

@@ -19,13 +19,14 @@
 // check): include only C++17-clean raylab headers here.
 #pragma once
 
+#include <tlm_utils/simple_initiator_socket.h>
+#include <tlm_utils/simple_target_socket.h>
+
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <systemc>
 #include <tlm>
-#include <tlm_utils/simple_initiator_socket.h>
-#include <tlm_utils/simple_target_socket.h>
 
 #include "rte/rte_config.h"
 #include "rte/rte_unit.h"
@@ -55,7 +56,7 @@ const char* rteMemorySourceName(RteMemoryRequest::Source source);
 // cycle for cycle). No data is stored: the unit computes every result from the
 // acceleration structure's byte image (rte_accel.h); reads return zeros.
 class RteMemoryTarget : public sc_core::sc_module {
-public:
+ public:
     tlm_utils::simple_target_socket<RteMemoryTarget> socket;
 
     struct Counters {
@@ -73,7 +74,7 @@ public:
     // never answers, which the unit's watchdog reports as a deadlock).
     uint64_t extraLatencyCycles = 0;
 
-private:
+ private:
     void b_transport(tlm::tlm_generic_payload& trans, sc_core::sc_time& delay);
 
     RteLatencyMemory timing_;
@@ -82,7 +83,7 @@ private:
 };
 
 class RteModule : public sc_core::sc_module {
-public:
+ public:
     // Tick: one unit.tick() per positive edge (the cycle-accurate mode).
     // Advance: at an edge, unit.advance() to the next cycle that writes a result and
     // wake up again at that cycle's edge (temporal decoupling; same statistics, fewer
@@ -106,8 +107,8 @@ public:
     // (deadlocked() true) or another exception's, with the cycle and time.
     const std::string& error() const { return error_; }
     bool deadlocked() const { return deadlocked_; }
-    bool finished() const { return finished_; }  // the workload completed and the unit is idle
-    uint64_t activations() const { return activations_; }  // clock-process runs
+    bool finished() const { return finished_; }              // the workload completed and the unit is idle
+    uint64_t activations() const { return activations_; }    // clock-process runs
     uint64_t transactions() const { return transactions_; }  // b_transport calls issued
     // The time of unit cycle `cycle` (t0 + cycle * period).
     sc_core::sc_time cycleTime(uint64_t cycle) const;
@@ -115,7 +116,7 @@ public:
     // Stop when the unit is idle even without a workload (default: only with one).
     bool stopWhenIdle = false;
 
-private:
+ private:
     class TlmMemory;
     void onClock();
     void deliverResults();

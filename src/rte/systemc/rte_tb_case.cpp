@@ -33,7 +33,7 @@ RteShader parseShader(const std::string& name) {
 std::vector<float> toVector(const Image& image) { return image.rgb; }
 
 class TbWorkload final : public RteTbWorkload {
-public:
+ public:
     explicit TbWorkload(std::unique_ptr<RteShadingWorkload> w) : w_(std::move(w)) {}
     void start(RteUnit& unit) override { w_->start(unit); }
     void consume(const RteResult& result, RteUnit& unit) override { w_->consume(result, unit); }
@@ -48,14 +48,16 @@ public:
         uint64_t differences = n - common;
         for (size_t i = 0; i < common; ++i) {
             bool same = std::memcmp(&ra[i], &rb[i], sizeof(Ray)) == 0;
-            if (same && i < ha.size() && i < hb.size()) same = std::memcmp(&ha[i], &hb[i], sizeof(Hit)) == 0;
-            else if (same) same = (i < ha.size()) == (i < hb.size());
+            if (same && i < ha.size() && i < hb.size())
+                same = std::memcmp(&ha[i], &hb[i], sizeof(Hit)) == 0;
+            else if (same)
+                same = (i < ha.size()) == (i < hb.size());
             differences += same ? 0 : 1;
         }
         return differences;
     }
 
-private:
+ private:
     std::unique_ptr<RteShadingWorkload> w_;
 };
 
@@ -108,7 +110,7 @@ RteTbCase::RteTbCase(const RteTbOptions& options, const RteConfig& config) : imp
     m.workloadOptions.spp = options.spp;
     m.workloadOptions.record = true;
     m.workloadOptions.maxDepth = pathTracerParams(m.scene, RenderSettings{}).maxDepth;  // pt: as `raylab rte`
-    makeRteWorkload(options.workload, m.view, m.workloadOptions);  // validates the name
+    makeRteWorkload(options.workload, m.view, m.workloadOptions);                       // validates the name
 }
 
 RteTbCase::~RteTbCase() = default;
@@ -124,8 +126,7 @@ std::string RteTbCase::description() const {
     s << m.scene.name << ": " << m.view.numTriangles << " triangles, " << rteAccelName(m.accel.kind) << " "
       << m.accel.numNodes << " nodes of " << m.accel.nodeSize << " B, depth " << m.accel.depth << ", " << treelets
       << " treelet(s), image " << m.accel.bytes.size() << " B; " << width() << "x" << height() << ", "
-      << m.options.workload << ", " << rteShaderName(m.workloadOptions.shader) << " shader, seed "
-      << m.options.seed;
+      << m.options.workload << ", " << rteShaderName(m.workloadOptions.shader) << " shader, seed " << m.options.seed;
     return s.str();
 }
 

@@ -15,10 +15,10 @@
 namespace rl {
 
 struct RteTbOptions {
-    std::string scene;         // a scene spec (file or built-in name)
+    std::string scene;  // a scene spec (file or built-in name)
     int width = 16, height = 16;
-    std::string accel = "bkd";  // bkd | node-bvh | child-bvh
-    std::string shader = "tail";  // tail | continuation
+    std::string accel = "bkd";      // bkd | node-bvh | child-bvh
+    std::string shader = "tail";    // tail | continuation
     std::string workload = "ao16";  // ao16 | pt
     uint32_t seed = 0, spp = 1;
     std::vector<float> lookat;  // camera position (3), target (3), optionally up (3); empty: the scene's
@@ -27,7 +27,7 @@ struct RteTbOptions {
 
 // A workload whose output the testbench compares between runs.
 class RteTbWorkload : public RteWorkload {
-public:
+ public:
     virtual std::vector<float> image() const = 0;  // rgb, width * height * 3
     virtual uint64_t raysSubmitted() const = 0;
     virtual uint64_t raysReturned() const = 0;
@@ -38,7 +38,7 @@ public:
 // A loaded scene, its RteAccel (built for `config`: treelets of config.treeletBytes
 // when config.treelets, depth capped for config.maxStackDepth) and workloads over it.
 class RteTbCase {
-public:
+ public:
     RteTbCase(const RteTbOptions& options, const RteConfig& config);  // throws on errors
     ~RteTbCase();
     RteTbCase(const RteTbCase&) = delete;
@@ -53,7 +53,7 @@ public:
     std::vector<float> softwareImage() const;
     void saveImage(const std::vector<float>& rgb, const std::string& path) const;
 
-private:
+ private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };

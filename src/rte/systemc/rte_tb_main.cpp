@@ -25,8 +25,7 @@ namespace {
 using namespace rl;
 
 std::vector<std::pair<std::string, uint64_t>> flatten(const RteStats& s) {
-    std::vector<std::pair<std::string, uint64_t>> f = {
-        {"cycles", s.cycles}, {"rays", s.rays}, {"packets", s.packets}};
+    std::vector<std::pair<std::string, uint64_t>> f = {{"cycles", s.cycles}, {"rays", s.rays}, {"packets", s.packets}};
     auto cache = [&f](const char* name, const RteCacheStats& c) {
         std::string n = name;
         f.push_back({n + ".accesses", c.accesses});
@@ -56,11 +55,12 @@ std::vector<std::pair<std::string, uint64_t>> flatten(const RteStats& s) {
 }
 
 void printDerived(const char* label, const RteStats& s, double ghz) {
-    std::printf("%s: %.3f M rays/s at %.1f GHz, L1 hit rate node %.4f vertex %.4f, L2 node %.4f vertex %.4f, "
-                "avg latency %.1f cycles, avg queue %.1f, memory %.2f GB/s, rays %.2f GB/s\n",
-                label, s.mraysPerSecond(ghz), ghz, s.nodeL1.hitRate(), s.vertexL1.hitRate(), s.nodeL2.hitRate(),
-                s.vertexL2.hitRate(), s.averageLatency(), s.averageQueueSize(), s.gbps(s.memoryBytes, ghz),
-                s.gbps(s.rayBytes, ghz));
+    std::printf(
+        "%s: %.3f M rays/s at %.1f GHz, L1 hit rate node %.4f vertex %.4f, L2 node %.4f vertex %.4f, "
+        "avg latency %.1f cycles, avg queue %.1f, memory %.2f GB/s, rays %.2f GB/s\n",
+        label, s.mraysPerSecond(ghz), ghz, s.nodeL1.hitRate(), s.vertexL1.hitRate(), s.nodeL2.hitRate(),
+        s.vertexL2.hitRate(), s.averageLatency(), s.averageQueueSize(), s.gbps(s.memoryBytes, ghz),
+        s.gbps(s.rayBytes, ghz));
 }
 
 double seconds(std::chrono::steady_clock::duration d) { return std::chrono::duration<double>(d).count(); }
@@ -103,7 +103,8 @@ int sc_main(int argc, char* argv[]) {
     app.add_option("--mode", mode, "tick: one unit.tick() per clock edge; advance: unit.advance() per activation")
         ->capture_default_str();
     app.add_option("-o,--output", output, "Write the SystemC run's image (.exr, .png, .pfm)");
-    app.add_flag("--stuck-memory", stuckMemory, "A memory that never answers (shows the deadlock report); SystemC only");
+    app.add_flag("--stuck-memory", stuckMemory,
+                 "A memory that never answers (shows the deadlock report); SystemC only");
     app.add_flag("--systemc-only", systemcOnly, "Skip the plain run and the comparison");
     try {
         app.parse(argc, argv);
@@ -220,11 +221,12 @@ int sc_main(int argc, char* argv[]) {
                    std::memcmp(imageSw.data(), imageSc.data(), imageSc.size() * sizeof(float)) == 0;
     std::printf("%-52s %s\n", "image vs software renderer (informative)", swEqual ? "equal" : "different");
 
-    std::printf("\nhost time: SystemC %.3f s (%.0f simulated cycles/s), plain %.3f s (%.0f cycles/s); "
-                "SystemC / plain = %.1fx\n",
-                scSeconds, scSeconds > 0 ? double(scStats.cycles) / scSeconds : 0.0, plainSeconds,
-                plainSeconds > 0 ? double(plainStats.cycles) / plainSeconds : 0.0,
-                plainSeconds > 0 ? scSeconds / plainSeconds : 0.0);
+    std::printf(
+        "\nhost time: SystemC %.3f s (%.0f simulated cycles/s), plain %.3f s (%.0f cycles/s); "
+        "SystemC / plain = %.1fx\n",
+        scSeconds, scSeconds > 0 ? double(scStats.cycles) / scSeconds : 0.0, plainSeconds,
+        plainSeconds > 0 ? double(plainStats.cycles) / plainSeconds : 0.0,
+        plainSeconds > 0 ? scSeconds / plainSeconds : 0.0);
     std::printf("RESULT: %s\n", differences ? "MISMATCH between SystemC and plain" : "SystemC and plain match");
     return differences ? 1 : 0;
 }

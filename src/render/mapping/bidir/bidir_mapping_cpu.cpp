@@ -6,15 +6,13 @@
 
 namespace rl {
 
-static_assert(PreparationKernel<BvhTracer>::kLvcPreparationIterationKey == kLvcPreparationIteration);
-
 namespace {
 
 template <class Tracer>
 struct BidirMappingCpu : bidirmap::BidirMappingIntegrator<CpuMappingBackend, Tracer> {
     BidirMappingCpu(const Tracer& t, const Scene& scene, const RenderSettings& st)
         : bidirmap::BidirMappingIntegrator<CpuMappingBackend, Tracer>(t, scene.view(), st,
-                                                                       pathTracerParams(scene, st).maxDepth) {}
+                                                                      pathTracerParams(scene, st).maxDepth) {}
 };
 
 }  // namespace

@@ -99,7 +99,7 @@ struct MkFrame {
         return makeVertexBsdf(f.scene.materials[s.material], s.kd, s.ns, s.ng, s.wo, TransportMode::Radiance);
     }
     RL_HD Sampler sampler(const CameraPathState& s) const {
-        Sampler rng(f.p.seed, f.iteration, s.pixel);
+        Sampler rng(cameraKey(f.p), f.iteration, s.pixel);
         rng.skipTo(s.dimension);
         return rng;
     }
@@ -134,10 +134,8 @@ RL_HD inline CameraPathState generateCameraPath(const MkFrame& m, uint32_t pixel
     const SceneView& s = m.f.scene;
     CameraPathState c;
     c.pixel = pixel;
-    Sampler rng(m.f.p.seed, m.f.iteration, pixel);
-    const uint32_t width = uint32_t(s.camera.width);
-    c.ray = cameraRay(s, rng, pixel % width, pixel / width);
-    c.st.dVCM = m.f.p.mis(m.f.p.numLightPaths / cameraPdfW(m.f.p, dot(s.camera.forward, c.ray.dir)));
+    Sampler rng(cameraKey(m.f.p), m.f.iteration, pixel);
+    c.ray = startCameraPath(s, m.f.p, rng, pixel, c.st);
     c.dimension = rng.dimension;
     return c;
 }
@@ -146,40 +144,16 @@ RL_HD inline CameraPathState generateCameraPath(const MkFrame& m, uint32_t pixel
 // vertex to connect from.
 template <class Tracer>
 RL_HD bool extendCameraPath(const MkFrame& m, const Tracer& tracer, CameraPathState& c, BidirCounters& cnt) {
-    const SceneView& s = m.f.scene;
-    const VcmParams& p = m.f.p;
-    const float pick = lightSelectionPdf(s);
-    SubpathState& st = c.st;
-    Hit hit;
-    ++cnt.rays;
-    Vec3 dir = normalize(c.ray.dir);
-    if (!tracer.intersect(c.ray, hit)) {
-        for (uint32_t i = 0; i < s.numBackgroundLights; ++i) {
-            float directPdfW = 0.f, emissionPdfW = 0.f;
-            Vec3 le = backgroundRadiance(s, s.lights[s.backgroundLights[i]], dir, &directPdfW, &emissionPdfW);
-            if (!isBlack(le)) c.color += st.throughput * le * misCameraHit(p, st, directPdfW, emissionPdfW, pick);
-        }
+    CameraVertex cv;
+    if (arriveAtCameraVertex(m.f.scene, tracer, m.f.p, c.ray, c.st, true, c.color, cv, cnt) != CameraArrival::AtVertex)
         return false;
-    }
-    SurfaceHit sh = computeSurfaceHit(s, c.ray, hit);
-    float dist = hit.t * length(c.ray.dir);
-    const Material& mat = s.materials[sh.material];
-    Vec3 kd = diffuseReflectance(s, mat, sh.uv);
-    VertexBsdf b = makeVertexBsdf(mat, kd, sh.shadingNormal, sh.geometricNormal, -dir, TransportMode::Radiance);
-    misAtArrival(p, st, dist * dist, fabsf(dot(dir, sh.geometricNormal)), true);
-    if (sh.light >= 0) {
-        float directPdfA = 0.f, emissionPdfW = 0.f;
-        Vec3 le = areaLightRadiance(s, s.lights[sh.light], sh.position, c.ray.dir, &directPdfA, &emissionPdfW,
-                                    &c.ray.origin);
-        if (!isBlack(le)) c.color += st.throughput * le * misCameraHit(p, st, directPdfA, emissionPdfW, pick);
-    }
-    if (st.pathLength >= p.maxDepth) return false;
-    if ((dot(b.woWorld, sh.geometricNormal) > 0.f) != (b.wo.z > 0.f)) return false;
+    const SurfaceHit& sh = cv.sh;
+    const VertexBsdf& b = cv.b;
     c.position = sh.position;
     c.ns = sh.shadingNormal;
     c.ng = sh.geometricNormal;
     c.wo = b.woWorld;
-    c.kd = kd;
+    c.kd = b.kd;
     c.material = sh.material;
     c.flags = kAtVertex;
     return true;
@@ -285,7 +259,8 @@ struct MkConnectKernel {
                     if (!isBlack(cc)) which[l][n[l]] = 1 + k, rays[l][n[l]++] = sh;
                 }
                 m.slots.v.at(20, i) = rng.dimension;
-                t[l].stored += 4u + 12u * (1 + p.lvcConnections);
+                // The sampler dimension and one contribution per connection (NEE and the cache's).
+                t[l].stored += uint32_t(sizeof(uint32_t) + sizeof(Vec3) * (1 + p.lvcConnections));
                 t[l].shadowRays += uint32_t(c.shadowRays);
                 addTotals(m.f, c);
             }
@@ -372,7 +347,7 @@ struct MkMergeKernel {
             }
             m.slots.v.putVec(17, i, s.color);
             m.slots.v.at(37, i) = s.flags;
-            t[l].stored += 16u;
+            t[l].stored += uint32_t(sizeof(Vec3) + sizeof(uint32_t));  // color and flags
         }
         w.record(rec, w.ballot(act), t);
     }

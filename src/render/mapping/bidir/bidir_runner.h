@@ -52,7 +52,11 @@ class BidirMappingRunner {
  public:
     // view: the scene as the kernels see it (device pointers on a GPU).
     BidirMappingRunner(B& backend, const SceneView& view, const Tracer& t, const RenderSettings& st, uint32_t maxDepth)
-        : b_(backend), view_(view), tracer_(t), mapping_(st.mapping.id), naive_(mapping_ == Mapping::NaiveBpt),
+        : b_(backend),
+          view_(view),
+          tracer_(t),
+          mapping_(st.mapping.id),
+          naive_(mapping_ == Mapping::NaiveBpt),
           mk_(mapping_ == Mapping::LvcBptMk || mapping_ == Mapping::VcmMk) {
         base_ = bidirBaseParams(view, st, maxDepth);
         gridType_ = st.photonGrid;
@@ -158,20 +162,20 @@ class BidirMappingRunner {
         ms.poolSize = pool_;
         ms.frames = frames;
         ms.liveAfterStep = live_;  // multi-kernel: camera slots at a vertex after each extend launch
-        ms.memory = {{"light vertex cache (appended)", staged_.bytes()},
-                     {"light vertex cache (path order)", bytesOf(ordered_.cache)},
-                     {"lane light vertices (local)", laneVertices_.bytes()},
-                     {"lane splats (local)", laneSplats_.bytes()},
-                     {"splats", splats_.bytes()},
-                     {"per-path counts and offsets",
-                      pathVertices_.bytes() + pathSplats_.bytes() + bytesOf(ordered_.pathStart)},
-                     {"photon positions", bytesOf(ordered_.positions) + bytesOf(ordered_.arrival)},
-                     {"photon grid", grid_.stats().bytes},
-                     {"camera path state (SoA)", slotWords_.bytes()},
-                     {"connection contributions", contribWords_.bytes()},
-                     {"shadow rays", queueWords_.bytes()},
-                     {"camera results", results_.bytes()},
-                     {"film (double)", uint64_t(n_) * 3 * 8}};
+        ms.memory = {
+            {"light vertex cache (appended)", staged_.bytes()},
+            {"light vertex cache (path order)", bytesOf(ordered_.cache)},
+            {"lane light vertices (local)", laneVertices_.bytes()},
+            {"lane splats (local)", laneSplats_.bytes()},
+            {"splats", splats_.bytes()},
+            {"per-path counts and offsets", pathVertices_.bytes() + pathSplats_.bytes() + bytesOf(ordered_.pathStart)},
+            {"photon positions", bytesOf(ordered_.positions) + bytesOf(ordered_.arrival)},
+            {"photon grid", grid_.stats().bytes},
+            {"camera path state (SoA)", slotWords_.bytes()},
+            {"connection contributions", contribWords_.bytes()},
+            {"shadow rays", queueWords_.bytes()},
+            {"camera results", results_.bytes()},
+            {"film (double)", uint64_t(n_) * 3 * 8}};
         std::erase_if(ms.memory, [](const auto& m) { return m.second == 0; });
         ms.memoryBytes = 0;
         for (const auto& m : ms.memory) ms.memoryBytes += m.second;
@@ -183,10 +187,10 @@ class BidirMappingRunner {
             return;
         }
         const std::vector<std::string> n =
-            mk_ ? std::vector<std::string>{"light", "light:regenerate", "extend", "connect", "shadow", "merge",
-                                           "prepare"}
-                : std::vector<std::string>{"light", "light:regenerate", "camera", "camera:regenerate", "", "",
-                                           "prepare"};
+            mk_ ? std::vector<std::string>{"light", "light:regenerate", "extend", "connect", "shadow",
+                                           "merge", "prepare"}
+                : std::vector<std::string>{"light", "light:regenerate", "camera", "camera:regenerate", "",
+                                           "",      "prepare"};
         // The kernels this mapping has: no preparation without a cache, no merge kernel without merging.
         std::vector<std::string> kn;
         std::vector<uint64_t> kl;
@@ -248,8 +252,8 @@ class BidirMappingRunner {
         const uint64_t produced = hc_[kBidirVertexCount];
         const uint32_t* pathVertices = b_.hostView(pathVertices_, size_t(n_) * 2, hPathVertices_);
         const LightVertex* staged = b_.hostView(staged_, produced, hStaged_);
-        const uint64_t stored = buildPathOrderedCache(staged, pathVertices, n_, produced, capacity_, p, f.iteration,
-                                                      gridType_, queryMode_, grid_, ordered_, is);
+        const uint64_t stored = ordered_.build({staged, pathVertices, n_, produced, f.iteration}, capacity_, p,
+                                               {gridType_, queryMode_}, grid_, is);
         const LightVertex* cache = b_.deviceView(cache_, ordered_.cache.data(), stored);
         const Vec3* positions = b_.deviceView(positions_, ordered_.positions.data(), stored);
         const uint32_t* pathStart = b_.deviceView(pathStart_, ordered_.pathStart.data(), ordered_.pathStart.size());

@@ -34,9 +34,9 @@ struct BidirFrame {
     LightVertex* vertices = nullptr;
     SplatRecord* splats = nullptr;
     uint32_t vertexCapacity = 0, splatCapacity = 0;
-    uint32_t* pathVertices = nullptr;  // per light path: count, offset into `vertices`
-    uint32_t* pathSplats = nullptr;    // per light path: count, offset into `splats`
-    uint32_t* counters = nullptr;      // BidirCounter
+    uint32_t* pathVertices = nullptr;      // per light path: count, offset into `vertices`
+    uint32_t* pathSplats = nullptr;        // per light path: count, offset into `splats`
+    uint32_t* counters = nullptr;          // BidirCounter
     unsigned long long* totals = nullptr;  // BidirTotal
     // Camera pass input / output.
     LightVertexSet lv;
@@ -126,7 +126,9 @@ RL_HD void appendLightOutput(W& w, const BidirFrame& f, const LaneWork* work, co
         f.pathVertices[2 * path[l] + 1] = vo[l];
         f.pathSplats[2 * path[l]] = ns[l];
         f.pathSplats[2 * path[l] + 1] = so[l];
-        t[l].stored += nv[l] * uint32_t(sizeof(LightVertex)) + ns[l] * uint32_t(sizeof(SplatRecord)) + 16u;
+        // The vertices, the splats and the path's two (count, offset) pairs.
+        t[l].stored += nv[l] * uint32_t(sizeof(LightVertex)) + ns[l] * uint32_t(sizeof(SplatRecord)) +
+                       4u * uint32_t(sizeof(uint32_t));
     }
 }
 
@@ -225,8 +227,7 @@ struct NaiveBptKernel {
                 lightIt[l] = camIt[l] = 0;
                 if (!valid[l] || path[l] >= f.numPaths) continue;
                 work[l] = runLightPath(f, tracer, w.index(l), path[l], lt[l]);
-                LightVertexSet own{f.laneVertices + size_t(w.index(l)) * f.perPath, nullptr, nullptr,
-                                   work[l].vertices};
+                LightVertexSet own{f.laneVertices + size_t(w.index(l)) * f.perPath, nullptr, nullptr, work[l].vertices};
                 camIt[l] = runCameraPath(f, tracer, own, path[l], ct[l]);
                 lightIt[l] = work[l].iterations;
             }
@@ -264,15 +265,14 @@ struct PreparationKernel {
             if (!act[l]) continue;
             BidirCounters c;
             auto noSplat = [](uint32_t, const Vec3&) {};
-            uint32_t n = traceLightPath(f.scene, tracer, f.p, w.index(l), kLvcPreparationIterationKey, nullptr, 0,
-                                        c, noSplat);
+            uint32_t n =
+                traceLightPath(f.scene, tracer, f.p, w.index(l), kLvcPreparationIteration, nullptr, 0, c, noSplat);
             atomicAdd64(f.totals + kTotalPrepared, n);
             t[l].rays = uint32_t(c.rays);
             t[l].shadowRays = uint32_t(c.shadowRays);
         }
         w.record(rec, w.ballot(act), t);
     }
-    static constexpr uint32_t kLvcPreparationIterationKey = 0xfffffff0u;  // = kLvcPreparationIteration
 };
 
 }  // namespace rl

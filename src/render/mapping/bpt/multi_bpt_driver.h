@@ -1,5 +1,5 @@
 // Host side of MultiBPT (multi_bpt_kernels.h) over a back end B (the
-// interface of pt_driver.h): per step, idle threads take new samples
+// interface of pt/pt_runner.h): per step, idle threads take new samples
 // (regenerate), then every working thread extends one vertex (extend).
 // Even iterations trace one camera sub-path per light vertex, odd ones the
 // dual (thesis line 4181: "we alternate between the two algorithms").
@@ -10,15 +10,16 @@
 #include <utility>
 #include <vector>
 
-#include "render/mapping/mapping.h"
 #include "render/mapping/bpt/multi_bpt_kernels.h"
+#include "render/mapping/launch_log.h"
+#include "render/mapping/mapping.h"
 
 namespace rl {
 
 template <class B>
-class MultiBptRunner {
+class MultiBptRunner : public LaunchLog<B> {
  public:
-    MultiBptRunner(B& b, uint32_t numSamples, uint32_t pool) : b_(b), pool_(pool) {
+    MultiBptRunner(B& b, uint32_t numSamples, uint32_t pool) : LaunchLog<B>(b), pool_(pool) {
         f_.numSamples = numSamples;
         f_.threads = SoaView{b.allocWords(size_t(pool) * 6, "threads", 0), pool};
         f_.primary = SubpathSlots{{b.allocWords(size_t(pool) * SubpathSlots::kWords, "primary sub-paths", 0), pool}};
@@ -28,12 +29,9 @@ class MultiBptRunner {
         q_[0] = b.allocWords(pool, "thread queue (in)", 0);
         q_[1] = b.allocWords(pool, "thread queue (out)", 0);
         f_.counters = b.allocWords(kMbCount, "counters", 0);
-        records_ = b.allocRecords(kNames.size() * kMaxSteps);
-        launches_.assign(kNames.size(), 0);
+        this->initLog(kNames.size());
     }
     static inline const std::vector<std::string> kNames = {"regenerate", "extend", "extend:light", "extend:camera"};
-    const std::vector<uint64_t>& launches() const { return launches_; }
-    const std::vector<double>& liveAfterStep() const { return live_; }
 
     template <class Tracer>
     void frame(const SceneView& scene, const VcmParams& params, uint32_t iteration, float* film, const Tracer& tracer) {
@@ -42,48 +40,34 @@ class MultiBptRunner {
         f_.iteration = iteration;
         f_.lightDriven = iteration % 2 == 0;
         f_.film = film;
-        for (uint32_t c = 0; c < kMbCount; ++c) b_.write(f_.counters + c, 0);
+        for (uint32_t c = 0; c < kMbCount; ++c) this->b_.write(f_.counters + c, 0);
         uint32_t n = 0;
         for (uint32_t step = 0;; ++step) {
-            if (b_.read(f_.counters + kMbHead) < f_.numSamples) {  // idle threads append behind the working ones
+            if (this->b_.read(f_.counters + kMbHead) < f_.numSamples) {  // idle threads append behind the working ones
                 f_.queueIn = q_[0];
-                b_.write(f_.counters + kMbQueueLen, n);
-                launch(0, MbptRegenerateKernel{f_, rec(0, step)}, pool_, tracer);
-                n = b_.read(f_.counters + kMbQueueLen);
+                this->b_.write(f_.counters + kMbQueueLen, n);
+                this->launch(0, MbptRegenerateKernel{f_, this->rec(0, step)}, pool_, tracer);
+                n = this->b_.read(f_.counters + kMbQueueLen);
             }
             if (n == 0) break;
             f_.queueIn = q_[0];
             f_.queueOut = q_[1];
-            f_.recLight = rec(2, step);
-            f_.recCamera = rec(3, step);
-            b_.write(f_.counters + kMbQueueLen, 0);
-            launch(1, MbptExtendKernel{f_, rec(1, step)}, n, tracer);
-            ++launches_[2];
-            ++launches_[3];
-            n = b_.read(f_.counters + kMbQueueLen);
+            f_.recLight = this->rec(2, step);
+            f_.recCamera = this->rec(3, step);
+            this->b_.write(f_.counters + kMbQueueLen, 0);
+            this->launch(1, MbptExtendKernel{f_, this->rec(1, step)}, n, tracer);
+            ++this->launches_[2];
+            ++this->launches_[3];
+            n = this->b_.read(f_.counters + kMbQueueLen);
             std::swap(q_[0], q_[1]);
-            if (live_.size() <= step) live_.resize(step + 1, 0.0);
-            live_[step] += n;
+            this->noteLive(step, n);
         }
     }
 
  private:
-    LaunchRecord* rec(uint32_t kernel, uint32_t step) const {
-        return records_ + kernel * kMaxSteps + std::min(step, kMaxSteps - 1);
-    }
-    template <class K, class Tracer>
-    void launch(uint32_t kernel, const K& k, uint32_t lanes, const Tracer& tracer) {
-        ++launches_[kernel];
-        b_.launch(k, lanes, tracer);
-    }
-
-    B& b_;
     uint32_t pool_;
     MbptFrame f_;
     uint32_t* q_[2] = {nullptr, nullptr};
-    LaunchRecord* records_ = nullptr;
-    std::vector<uint64_t> launches_;
-    std::vector<double> live_;
 };
 
 }  // namespace rl

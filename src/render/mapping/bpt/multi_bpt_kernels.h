@@ -19,8 +19,8 @@
 // unbiased with bpt's MIS weights, and so is their alternation.
 #pragma once
 
-#include "render/mapping/simt.h"
 #include "render/bidir/subpath_steps.h"
+#include "render/mapping/simt.h"
 
 namespace rl {
 
@@ -31,7 +31,7 @@ struct MbptFrame {
     VcmParams params;
     uint32_t iteration = 0, numSamples = 0;
     bool lightDriven = true;  // primary = light sub-path (MultiBPT); false: its dual
-    SoaView threads;          // words: running, sample, tracing secondary, secondaries started, primary live, has vertex
+    SoaView threads;  // words: running, sample, tracing secondary, secondaries started, primary live, has vertex
     SubpathSlots primary, secondary;
     VertexSlots vertex;
     uint32_t *queueIn = nullptr, *queueOut = nullptr, *counters = nullptr;
@@ -134,8 +134,8 @@ struct MbptExtendKernel {
                 more = extendLightSubpath(f.scene, tracer, f.params, f.iteration, s, v, gotVertex, c,
                                           first ? &splat : static_cast<decltype(&splat)>(nullptr));
             else
-                more = extendCameraSubpath(f.scene, tracer, f.params, f.iteration, s, first, radiance, v, gotVertex,
-                                           c);
+                more =
+                    extendCameraSubpath(f.scene, tracer, f.params, f.iteration, s, first, {radiance, v, gotVertex}, c);
             if (more) {
                 sub.store(i, s);
                 t[l].stored += SubpathSlots::kBytes;

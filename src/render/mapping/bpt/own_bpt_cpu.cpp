@@ -11,7 +11,8 @@ namespace {
 template <class Tracer>
 struct StreamingBptCpu : StreamingBptIntegrator<CpuMappingBackend, Tracer> {
     StreamingBptCpu(const Tracer& t, const Scene& scene, const RenderSettings& st)
-        : StreamingBptIntegrator<CpuMappingBackend, Tracer>(t, scene.view(), st, pathTracerParams(scene, st).maxDepth) {}
+        : StreamingBptIntegrator<CpuMappingBackend, Tracer>(t, scene.view(), st, pathTracerParams(scene, st).maxDepth) {
+    }
 };
 template <class Tracer>
 struct MultiBptCpu : MultiBptIntegrator<CpuMappingBackend, Tracer> {

@@ -1,6 +1,6 @@
 // The BPT mappings that compute estimators of their own (thesis 4.4.2):
-// streaming-bpt (van Antwerpen's StreamingBPT, streaming_bpt_driver.h) and
-// multi-bpt (MultiBPT, multi_bpt_driver.h), as one integrator written once
+// streaming-bpt (van Antwerpen's StreamingBPT, streaming_bpt/pt_runner.h) and
+// multi-bpt (MultiBPT, multi_bpt/pt_runner.h), as one integrator written once
 // over the back end B. A frame is one BPT iteration of W x H samples (pairs);
 // its estimate depends only on (seed, iteration). docs/mappings.md.
 #pragma once

@@ -9,8 +9,8 @@
 // is pixel g's camera path and light path g, keyed as --algo bpt keys them.
 #pragma once
 
-#include "render/mapping/simt.h"
 #include "render/bidir/subpath_steps.h"
+#include "render/mapping/simt.h"
 
 namespace rl {
 
@@ -116,7 +116,8 @@ struct SbptExtendKernel {
                 more[l] = extendLightSubpath(f.scene, tracer, f.params, f.iteration, s, v, stored, c, &splat);
             } else {
                 Vec3 radiance(0.f);
-                more[l] = extendCameraSubpath(f.scene, tracer, f.params, f.iteration, s, true, radiance, v, stored, c);
+                more[l] =
+                    extendCameraSubpath(f.scene, tracer, f.params, f.iteration, s, true, {radiance, v, stored}, c);
                 addToFilm(f.film, s.index, radiance);
             }
             t[l].rays += uint32_t(c.rays);

@@ -8,7 +8,7 @@
 
 namespace rl {
 
-// --algo bpt's parameters (bidir_renderer.cpp, BidirMode::Bpt: connections, no merging).
+// --algo bpt's parameters (bidir/bidir_integrator.cpp, BidirMode::Bpt: connections, no merging).
 inline VcmParams bptParams(const SceneView& v, const RenderSettings& st, uint32_t maxDepth) {
     VcmParams p;
     p.mode = BidirMode::Bpt;

@@ -1,7 +1,7 @@
 // The kernels of the path-tracing mappings (thesis 4.3, Algorithms NaivePTmk,
 // RegenerationPTmk, StreamingPTmk, NaivePTsk, RegenerationPTsk), written once
 // in the SIMT model of simt.h and compiled for the CPU (CpuWarp) and CUDA
-// (GpuWarp). Every kernel runs the per-vertex steps of render/path_tracer.h
+// (GpuWarp). Every kernel runs the per-vertex steps of render/integrators/path_tracer.h
 // (startPath, shadeVertex, the shadow test), so all mappings compute
 // tracePath's estimator with tracePath's random numbers: path g of the run
 // (g = frame.firstPath + path index) is pixel g % pixels of iteration
@@ -244,9 +244,8 @@ struct StreamRegenerateKernel {
 // the dedicated ray casting kernels of Aila et al.), in Aila and Laine's persistent-threads style:
 // a launch of at most kPersistentTraceLanes lanes whose warps fetch batches of 32 rays from a global
 // counter (one atomic per batch) until the pool [0, count) is exhausted, each lane running
-// BvhTracer's while-while traversal (an interior-node loop, then a leaf loop) on its ray.
-// H100: 132 SMs x 32 warps (at the kernel's 56 registers, 32 warps use 57344 of an SM's 65536).
-constexpr uint32_t kPersistentTraceLanes = 132 * 32 * 32;
+// BvhTracer's while-while traversal (an interior-node loop, then a leaf loop) on its ray
+// (kPersistentTraceLanes: render/mapping/simt_target.h).
 struct PersistentTraceKernel {
     PtFrame f;
     PathSlots in;

@@ -19,8 +19,10 @@ class PtMappingIntegrator : public Integrator {
     // (0: frames until the driver's time limit).
     PtMappingIntegrator(const Tracer& tracer, const SceneView& view, const PathTracerParams& params,
                         const MappingConfig& mapping, uint32_t iterations)
-        : tracer_(tracer), pixels_(uint64_t(view.camera.width) * uint64_t(view.camera.height)),
-          cfg_(resolvePtMapping(mapping, pixels_)), target_(uint64_t(iterations) * pixels_) {
+        : tracer_(tracer),
+          pixels_(uint64_t(view.camera.width) * uint64_t(view.camera.height)),
+          cfg_(resolvePtMapping(mapping, pixels_)),
+          target_(uint64_t(iterations) * pixels_) {
         backend_.allocPtFilm(pixels_);
         runner_ = std::make_unique<PtMappingRunner<B>>(backend_, cfg_);
         f_.scene = view;
@@ -30,8 +32,8 @@ class PtMappingIntegrator : public Integrator {
 
     void iterate(uint32_t, Film& film, RenderStats& stats) override {
         f_.firstPath = film.paths;
-        f_.numPaths = uint32_t(target_ ? std::min<uint64_t>(cfg_.pathsPerFrame, target_ - film.paths)
-                                       : cfg_.pathsPerFrame);
+        f_.numPaths =
+            uint32_t(target_ ? std::min<uint64_t>(cfg_.pathsPerFrame, target_ - film.paths) : cfg_.pathsPerFrame);
         runner_->frame(f_, tracer_);
         stats.droppedSamples += backend_.addPaths(f_, runner_->results(), film);
         backend_.synchronize();

@@ -11,8 +11,10 @@
 #include <stdexcept>
 #include <string>
 
+#include "render/mapping/launch_log.h"
 #include "render/mapping/mapping.h"
 #include "render/mapping/pt/pt_kernels.h"
+#include "render/mapping/simt_target.h"
 
 namespace rl {
 
@@ -23,9 +25,9 @@ namespace rl {
 //   template <class K, class T> void launch(const K&, uint32_t lanes, const T& tracer);
 //   uint32_t read(const uint32_t* counter);  void write(uint32_t* counter, uint32_t v);
 template <class B>
-class PtMappingRunner {
+class PtMappingRunner : public LaunchLog<B> {
  public:
-    PtMappingRunner(B& b, const MappingConfig& c) : b_(b), cfg_(c), kind_(c.id) {
+    PtMappingRunner(B& b, const MappingConfig& c) : LaunchLog<B>(b), cfg_(c), kind_(c.id) {
         const uint32_t k = c.kernels ? c.kernels : 3;
         const uint32_t n = uint32_t(c.pathsPerFrame), pool = c.poolSize;
         switch (kind_) {
@@ -67,44 +69,36 @@ class PtMappingRunner {
                 throw std::invalid_argument(std::string("not a PT mapping: '") + nameOf(kind_) + "'");
         }
         // Kernels per step: NaivePTmk has three, the single-kernel mappings one.
-        kernels_ = kind_ == Mapping::NaiveMk                                               ? 3
+        kernels_ = kind_ == Mapping::NaiveMk                                         ? 3
                    : (kind_ == Mapping::NaiveSk || kind_ == Mapping::RegenerationSk) ? 1
-                                                                                                 : k;
+                                                                                     : k;
         results_ = b.allocFloats(size_t(n) * 3, "path results");
         counters_ = b.allocWords(kNumPtCounters, "counters", 0);
-        records_ = b.allocRecords(names_.size() * kMaxSteps);
-        launches_.assign(names_.size(), 0);
+        this->initLog(names_.size());
     }
 
     float* results() const { return results_; }
-    LaunchRecord* records() const { return records_; }
+    LaunchRecord* records() const { return this->records_; }
     const std::vector<std::string>& kernelNames() const { return names_; }
-    const std::vector<uint64_t>& launches() const { return launches_; }
-    const std::vector<double>& liveAfterStep() const { return live_; }
     uint32_t kernels() const { return kernels_; }
-    // Forgets the launches and queue lengths counted so far (after a warm-up; the back end zeroes the records).
-    void resetCounts() {
-        launches_.assign(names_.size(), 0);
-        live_.clear();
-    }
 
     // All paths [0, numPaths) of one frame; their radiance ends in results().
     template <class Tracer>
     void frame(PtFrame f, const Tracer& tracer) {
         f.results = results_;
         f.counters = counters_;
-        for (uint32_t c = 0; c < kNumPtCounters; ++c) b_.write(counters_ + c, 0);
+        for (uint32_t c = 0; c < kNumPtCounters; ++c) this->b_.write(counters_ + c, 0);
         const uint32_t n = f.numPaths, pool = std::min(cfg_.poolSize, n);
         const uint32_t k = kernels_;  // regeneration-mk / streaming-mk only
         switch (kind_) {
             case Mapping::NaiveMk: {  // Algorithm NaivePTmk
-                launch(0, GenerateKernel{f, slotsA_, rec(0, 0)}, n, tracer);
+                this->launch(0, GenerateKernel{f, slotsA_, this->rec(0, 0)}, n, tracer);
                 for (uint32_t step = 0;; ++step) {
-                    b_.write(counters_ + kLiveCount, 0);
-                    launch(1, ExtendKernel{f, slotsA_, shadow_, rec(1, step)}, n, tracer);
-                    const uint32_t live = b_.read(counters_ + kLiveCount);
-                    noteLive(step, live);
-                    launch(2, ShadowKernel{f, slotsA_, shadow_, rec(2, step)}, n, tracer);
+                    this->b_.write(counters_ + kLiveCount, 0);
+                    this->launch(1, ExtendKernel{f, slotsA_, shadow_, this->rec(1, step)}, n, tracer);
+                    const uint32_t live = this->b_.read(counters_ + kLiveCount);
+                    this->noteLive(step, live);
+                    this->launch(2, ShadowKernel{f, slotsA_, shadow_, this->rec(2, step)}, n, tracer);
                     if (live == 0) break;
                 }
                 break;
@@ -114,18 +108,19 @@ class PtMappingRunner {
                 for (uint32_t step = 0;; ++step) {
                     uint32_t id = 0;
                     if (k == 3) {
-                        if (!queueDone) launch(0, RegenerateKernel{f, slotsA_, rec(0, step)}, pool, tracer);
+                        if (!queueDone) this->launch(0, RegenerateKernel{f, slotsA_, this->rec(0, step)}, pool, tracer);
                         id = 1;
                     }
-                    b_.write(counters_ + kLiveCount, 0);
-                    ExtendKernel e{f, slotsA_, shadow_, rec(id, step)};
+                    this->b_.write(counters_ + kLiveCount, 0);
+                    ExtendKernel e{f, slotsA_, shadow_, this->rec(id, step)};
                     e.regenerate = k < 3 && !queueDone;
                     e.inlineShadow = k == 1;
-                    launch(id, e, pool, tracer);
-                    const uint32_t live = b_.read(counters_ + kLiveCount);
-                    noteLive(step, live);
-                    if (k > 1) launch(id + 1, ShadowKernel{f, slotsA_, shadow_, rec(id + 1, step)}, pool, tracer);
-                    queueDone = b_.read(counters_ + kQueueHead) >= n;
+                    this->launch(id, e, pool, tracer);
+                    const uint32_t live = this->b_.read(counters_ + kLiveCount);
+                    this->noteLive(step, live);
+                    if (k > 1)
+                        this->launch(id + 1, ShadowKernel{f, slotsA_, shadow_, this->rec(id + 1, step)}, pool, tracer);
+                    queueDone = this->b_.read(counters_ + kQueueHead) >= n;
                     if (live == 0 && queueDone) break;
                 }
                 break;
@@ -137,44 +132,48 @@ class PtMappingRunner {
                     const uint32_t m = std::min(pool - liveOut, n - head);  // regenerated this step
                     uint32_t id = 0, liveIn = liveOut, lanes = liveOut;
                     if (k >= 3) {
-                        if (m) launch(0, StreamRegenerateKernel{f, out, liveOut, head, rec(0, step)}, m, tracer);
+                        if (m)
+                            this->launch(0, StreamRegenerateKernel{f, out, liveOut, head, this->rec(0, step)}, m,
+                                         tracer);
                         liveIn = lanes = liveOut + m;
                         id = 1;
                     } else {
                         lanes = liveOut + m;
                     }
                     std::swap(in, out);  // threadsIn <-> threadsOut
-                    b_.write(counters_ + kLiveCount, 0);
-                    b_.write(counters_ + kDirectCount, 0);
+                    this->b_.write(counters_ + kLiveCount, 0);
+                    this->b_.write(counters_ + kDirectCount, 0);
                     StreamExtendKernel e{f, in, out, shadow_, liveIn, head};
                     e.regenerate = k < 3;
                     e.inlineShadow = k == 1;
                     if (k == 4) {  // the ray cast as a kernel of its own, persistent threads
-                        b_.write(counters_ + kRayHead, 0);
-                        launch(1, PersistentTraceKernel{f, in, hits_, liveIn, rec(1, step)},
-                               std::min(liveIn, kPersistentTraceLanes), tracer);
+                        this->b_.write(counters_ + kRayHead, 0);
+                        this->launch(1, PersistentTraceKernel{f, in, hits_, liveIn, this->rec(1, step)},
+                                     std::min(liveIn, kPersistentTraceLanes), tracer);
                         e.hits = hits_;
                         id = 2;
                     }
-                    e.rec = rec(id, step);
-                    launch(id, e, lanes, tracer);
+                    e.rec = this->rec(id, step);
+                    this->launch(id, e, lanes, tracer);
                     head += m;
-                    liveOut = b_.read(counters_ + kLiveCount);
-                    noteLive(step, liveOut);
+                    liveOut = this->b_.read(counters_ + kLiveCount);
+                    this->noteLive(step, liveOut);
                     if (k > 1) {
-                        const uint32_t d = b_.read(counters_ + kDirectCount);
-                        if (d) launch(id + 1, StreamShadowKernel{f, out, shadow_, rec(id + 1, step)}, d, tracer);
+                        const uint32_t d = this->b_.read(counters_ + kDirectCount);
+                        if (d)
+                            this->launch(id + 1, StreamShadowKernel{f, out, shadow_, this->rec(id + 1, step)}, d,
+                                         tracer);
                     }
                     if (liveOut == 0 && head >= n) break;
                 }
                 break;
             }
             case Mapping::NaiveSk:  // Algorithm NaivePTsk: one lane per path
-                launch(0, SingleKernel{f, rec(0, 0)}, n, tracer);
+                this->launch(0, SingleKernel{f, this->rec(0, 0)}, n, tracer);
                 break;
             case Mapping::RegenerationSk:  // Algorithm RegenerationPTsk: persistent lanes
-                launch(0, SingleKernel{f, rec(0, 0), rec(1, 0)}, pool, tracer);
-                ++launches_[1];
+                this->launch(0, SingleKernel{f, this->rec(0, 0), this->rec(1, 0)}, pool, tracer);
+                ++this->launches_[1];
                 break;
             default:
                 break;
@@ -182,20 +181,6 @@ class PtMappingRunner {
     }
 
  private:
-    LaunchRecord* rec(uint32_t kernel, uint32_t step) const {
-        return records_ + kernel * kMaxSteps + std::min(step, kMaxSteps - 1);
-    }
-    template <class K, class Tracer>
-    void launch(uint32_t kernel, const K& k, uint32_t lanes, const Tracer& tracer) {
-        ++launches_[kernel];
-        b_.launch(k, lanes, tracer);
-    }
-    void noteLive(uint32_t step, uint32_t live) {
-        if (live_.size() <= step) live_.resize(step + 1, 0.0);
-        live_[step] += live;
-    }
-
-    B& b_;
     MappingConfig cfg_;
     Mapping kind_;
     uint32_t kernels_ = 3;
@@ -205,9 +190,6 @@ class PtMappingRunner {
     HitSlots hits_{};
     float* results_ = nullptr;
     uint32_t* counters_ = nullptr;
-    LaunchRecord* records_ = nullptr;
-    std::vector<uint64_t> launches_;
-    std::vector<double> live_;
 };
 
 // Collects the runner's counters (records downloaded by the back end into `records`) into MappingStats.
