@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "../common/shared_scene.h"
 #include "accel/bvh.h"
 #include "accel/embree_tracer.h"
 #include "core/log.h"
@@ -18,7 +19,6 @@
 #include "rte/rte_accel.h"
 #include "rte/rte_traverse.h"
 #include "rte/rte_two_level.h"
-#include "../common/shared_scene.h"
 #include "scene/scene_loader.h"
 #include "two_level_scene.h"
 

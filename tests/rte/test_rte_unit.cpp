@@ -11,12 +11,12 @@
 #include <string>
 #include <vector>
 
+#include "../common/shared_scene.h"
 #include "accel/bvh.h"
 #include "core/log.h"
 #include "rte/rte_accel.h"
 #include "rte/rte_traverse.h"
 #include "rte/rte_unit.h"
-#include "../common/shared_scene.h"
 #include "scene/scene_loader.h"
 #include "two_level_scene.h"
 
