@@ -10,6 +10,7 @@
 
 #include "accel/bvh_builder.h"
 #include "accel/embree_tracer.h"
+#include "accel/raycast_bench.h"
 #include "core/log.h"
 #include "scene/scene_loader.h"
 
@@ -45,13 +46,7 @@ struct Fixture {
         Camera cam;
         cam.width = 512, cam.height = 512;  // a power of two of rays, for the index mask
         cam.setLookDirection((view.boundsMin + view.boundsMax) * 0.5f, Vec3(1, 0, 0), Vec3(0, 1, 0), 60.f);
-        for (int y = 0; y < cam.height; ++y)
-            for (int x = 0; x < cam.width; ++x) {
-                Ray r;
-                r.origin = cam.position;
-                r.dir = cam.directionThrough(float(x) + 0.5f, float(y) + 0.5f);
-                camera.push_back(r);
-            }
+        camera = pixelCentreRays(cam);
     }
 };
 

@@ -52,4 +52,17 @@ RaySetRate replayRays(const Bvh& bvh, const std::vector<Ray>& rays, bool shadow,
     return replay(BvhTracer{bvh.view()}, rays, shadow, threads, repeats);
 }
 
+std::vector<Ray> pixelCentreRays(const Camera& camera) {
+    std::vector<Ray> rays;
+    rays.reserve(size_t(camera.width) * size_t(camera.height));
+    for (int y = 0; y < camera.height; ++y)
+        for (int x = 0; x < camera.width; ++x) {
+            Ray r;
+            r.origin = camera.position;
+            r.dir = camera.directionThrough(float(x) + 0.5f, float(y) + 0.5f);
+            rays.push_back(r);
+        }
+    return rays;
+}
+
 }  // namespace rl

@@ -7,6 +7,7 @@
 
 #include "accel/bvh_builder.h"
 #include "accel/embree_tracer.h"
+#include "scene/camera.h"
 
 namespace rl {
 
@@ -20,5 +21,8 @@ struct RaySetRate {
 // on `threads` TBB workers (0: all cores), in chunks via parallelForChunks.
 RaySetRate replayRays(const EmbreeScene& scene, const std::vector<Ray>& rays, bool shadow, int threads, int repeats);
 RaySetRate replayRays(const Bvh& bvh, const std::vector<Ray>& rays, bool shadow, int threads, int repeats);
+
+// The primary rays through every pixel centre of `camera`, row by row (a coherent ray set).
+std::vector<Ray> pixelCentreRays(const Camera& camera);
 
 }  // namespace rl

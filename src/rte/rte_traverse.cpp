@@ -13,7 +13,7 @@ namespace {
 namespace hd = rte_header;
 namespace nd = rte_node;
 
-constexpr float kWiden = 1.0000004f;  // 1 + 2 gamma(3) (pbrt), as in accel/bvh.h
+constexpr float kWiden = kRteWiden;
 
 struct Walker {
     const uint8_t* img;
@@ -44,14 +44,7 @@ struct Walker {
     }
     // Slab test of the box at addr (min xyz, max xyz) within [lo, hi]; entry distance into tEntry.
     bool box(uint32_t addr, float lo, float hi, float& tEntry) const {
-        Vec3 bmin = vec(addr), bmax = vec(addr + 12);
-        for (int a = 0; a < 3; ++a) {
-            float t0 = (bmin[a] - o[a]) * inv[a], t1 = (bmax[a] - o[a]) * inv[a];
-            if (t0 > t1) swapValues(t0, t1);
-            lo = maxf(lo, t0), hi = minf(hi, t1 * kWiden);
-        }
-        tEntry = lo;
-        return lo <= hi;
+        return rteSlabTest(vec(addr), vec(addr + 12), o, inv, lo, hi, tEntry);
     }
     // Triangles [first, first + count) of a leaf; true when one is hit in [tmin, tmax].
     template <bool AnyHit>

@@ -10,6 +10,23 @@
 
 namespace rl {
 
+// The far-plane widening of the slab tests, 1 + 2 gamma(3) (pbrt), as in accel/bvh.h: the unit (rte_unit.cpp)
+// and the reference traversal find the same hits.
+constexpr float kRteWiden = 1.0000004f;
+
+// Slab test of the box [bmin, bmax] for a ray o + t d (inv = 1 / d) within [lo, hi]; the entry distance into
+// tEntry. The unit and the reference traversal run this same arithmetic.
+inline bool rteSlabTest(const Vec3& bmin, const Vec3& bmax, const Vec3& o, const Vec3& inv, float lo, float hi,
+                        float& tEntry) {
+    for (int a = 0; a < 3; ++a) {
+        float t0 = (bmin[a] - o[a]) * inv[a], t1 = (bmax[a] - o[a]) * inv[a];
+        if (t0 > t1) swapValues(t0, t1);
+        lo = maxf(lo, t0), hi = minf(hi, t1 * kRteWiden);
+    }
+    tEntry = lo;
+    return lo <= hi;
+}
+
 enum class RteAccessKind : uint8_t { Node = 0, Triangle = 1, Instance = 2 };
 
 // One fetch: a whole node (node size bytes), triangle record (48 bytes) or instance record (64 bytes).

@@ -17,6 +17,7 @@
 #include "accel/bvh.h"  // intersectTriangle: the same test as raylab's BVH and rteIntersect
 #include "rte/rte_accel.h"
 #include "rte/rte_cache.h"
+#include "rte/rte_traverse.h"  // rteSlabTest, kRteWiden: the reference traversal's arithmetic
 
 namespace rl {
 
@@ -31,7 +32,7 @@ namespace {
 
 namespace hd = rte_header;
 namespace nd = rte_node;
-constexpr float kWiden = 1.0000004f;  // as rte_traverse.cpp: the same hits
+constexpr float kWiden = kRteWiden;  // as rte_traverse.cpp: the same hits
 constexpr uint64_t kNever = ~uint64_t(0);
 using Source = RteMemoryRequest::Source;
 
@@ -332,14 +333,7 @@ struct RteUnit::Impl {
         return {rteLoadF32(img, addr), rteLoadF32(img, addr + 4), rteLoadF32(img, addr + 8)};
     }
     bool box(uint32_t addr, const Vec3& o, const Vec3& inv, float lo, float hi, float& tEntry) const {
-        Vec3 bmin = vec(addr), bmax = vec(addr + 12);
-        for (int a = 0; a < 3; ++a) {
-            float t0 = (bmin[a] - o[a]) * inv[a], t1 = (bmax[a] - o[a]) * inv[a];
-            if (t0 > t1) swapValues(t0, t1);
-            lo = maxf(lo, t0), hi = minf(hi, t1 * kWiden);
-        }
-        tEntry = lo;
-        return lo <= hi;
+        return rteSlabTest(vec(addr), vec(addr + 12), o, inv, lo, hi, tEntry);
     }
     // Near child first by the packet's majority direction along the split axis.
     static bool leftFirst(const Packet& p, uint8_t mask, uint32_t axis, bool bottom) {

@@ -168,6 +168,12 @@ void runRaycastBench(const BenchArgs& a) {
 
 }  // namespace
 
+void addBenchRunOptions(CLI::App* cmd, int& threads, int& repeats, std::string& json) {
+    cmd->add_option("--threads", threads, "Threads (0: all cores)");
+    cmd->add_option("--repeats", repeats, "Timed repetitions per figure; the median is reported");
+    cmd->add_option("--json", json, "Write the results as JSON");
+}
+
 void addBenchCommands(CLI::App& app) {
     static BenchArgs args;  // CLI11 binds options to it for the whole run
     CLI::App* bench = app.add_subcommand("bench", "Benchmarks");
@@ -175,9 +181,7 @@ void addBenchCommands(CLI::App& app) {
     CLI::App* rc = bench->add_subcommand("raycast", "Raw ray casting (Embree, own BVH) vs the path tracer's rate");
     rc->add_option("scene", args.scene.spec, "Scene file or built-in name")->required();
     rc->add_option("--spp", args.iterations, "PT iterations recorded");
-    rc->add_option("--threads", args.threads, "Threads (0: all cores)");
-    rc->add_option("--repeats", args.repeats, "Timed repetitions; the median is reported");
-    rc->add_option("--json", args.json, "Write the results as JSON");
+    addBenchRunOptions(rc, args.threads, args.repeats, args.json);
     addSceneOptions(rc, args.scene);  // --size defaults to 640x360 here
     rc->callback([]() { runRaycastBench(args); });
     void addAlgorithmBenchCommand(CLI::App * bench);  // src/tools/bench_algorithms.cpp

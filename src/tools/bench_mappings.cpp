@@ -274,8 +274,7 @@ void addMappingBenchCommand(CLI::App* bench) {
     c->add_option("scene", args.scene.spec, "Scene file or built-in name")->required();
     c->add_option("--algo", args.algorithm, "Mappings compared: pt, bpt (with lvc-bpt), pm (ppm, sppm, pbpm) or vcm");
     c->add_option("--seconds", args.seconds, "Seconds per render");
-    c->add_option("--repeats", args.repeats, "Renders per figure; the median is reported");
-    c->add_option("--threads", args.threads, "Threads (0: all cores)");
+    addBenchRunOptions(c, args.threads, args.repeats, args.json);
     c->add_option("--paths-per-frame", args.pathsPerFrame,
                   "Frame sizes (paths; bpt / pm / vcm: image sizes, a frame being one iteration)")
         ->each([](const std::string&) { args.pathsPerFrameGiven = true; });
@@ -284,7 +283,6 @@ void addMappingBenchCommand(CLI::App* bench) {
     c->add_option("--pool-size", args.poolSize, "Persistent lanes of regeneration/streaming (0: default)");
     c->add_option("--baseline", args.baseline, "Mapping the ratios refer to (naive-mk; else the group's first)");
     c->add_option("--accel", args.accel, "Ray caster: bvh (raylab's own, as on the GPU) or embree");
-    c->add_option("--json", args.json, "Write the results as JSON");
     addSceneOptions(c, args.scene);  // --size defaults to 640x360 here
     c->callback([]() { runMappingBench(args); });
 }

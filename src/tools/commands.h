@@ -54,6 +54,9 @@ struct RenderOptions {
     uint32_t poolSize = 0;
 };
 
+// --threads, --repeats (the median is reported) and --json, which the benchmarks share (bench_command.cpp).
+void addBenchRunOptions(CLI::App* cmd, int& threads, int& repeats, std::string& json);
+
 void addRenderCommand(CLI::App& app, RenderOptions& options);
 void addInfoCommand(CLI::App& app);
 void addDiffCommand(CLI::App& app);

@@ -632,15 +632,7 @@ std::vector<Ray> cameraRays(const SceneView& v, const Vec3& forward) {
     cam.width = 1024, cam.height = 768;
     Vec3 up = fabsf(forward.y) > 0.9f ? Vec3(0.f, 0.f, 1.f) : Vec3(0.f, 1.f, 0.f);
     cam.setLookDirection((v.boundsMin + v.boundsMax) * 0.5f, forward, up, 60.f);
-    std::vector<Ray> rays;
-    for (int y = 0; y < cam.height; ++y)
-        for (int x = 0; x < cam.width; ++x) {
-            Ray r;
-            r.origin = cam.position;
-            r.dir = cam.directionThrough(float(x) + 0.5f, float(y) + 0.5f);
-            rays.push_back(r);
-        }
-    return rays;
+    return pixelCentreRays(cam);
 }
 
 // Throughput table of docs/accel.md:
