@@ -10,7 +10,7 @@ else
 CMAKE_FLAGS += -DRAYLAB_CUDA=OFF
 endif
 
-.PHONY: setup configure build demo test format format-check clean
+.PHONY: setup configure build demo test test-strict format format-check clean
 
 setup:
 	@bash scripts/setup.sh
@@ -28,6 +28,15 @@ demo: build
 test: build
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
+# The mapping tests that need images independent of inlining (RAYLAB_STRICT_FP, -ffp-contract=off): every
+# mapping bit for bit its reference estimator. A CPU-only build of its own, beside the Release build.
+STRICT_BUILD ?= build-strict
+test-strict: setup
+	@cmake -S . -B $(STRICT_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DRAYLAB_CUDA=OFF -DRAYLAB_STRICT_FP=ON \
+		-DRAYLAB_WERROR=ON >/dev/null
+	@cmake --build $(STRICT_BUILD) -j $(JOBS) --target test_render
+	@$(STRICT_BUILD)/tests/test_render --gtest_filter='Mappings*:MappingsBidir*:StreamingBptMapping*:MultiBptMapping*'
+
 # clang-format (.clang-format) over every C++ and CUDA source of the repository.
 FORMAT_FILES = $(shell git ls-files '*.h' '*.cpp' '*.cu' '*.cuh')
 format: setup
@@ -37,4 +46,4 @@ format-check: setup
 	@clang-format --dry-run --Werror $(FORMAT_FILES) && echo "format-check: $(words $(FORMAT_FILES)) files formatted"
 
 clean:
-	rm -rf $(BUILD) out
+	rm -rf $(BUILD) $(STRICT_BUILD) out

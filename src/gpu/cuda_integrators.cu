@@ -1,5 +1,4 @@
-// The CUDA back end's entry points (gpu/cuda_integrators.h): the device check and the factory, which picks
-// the integrator of the settings' family as the CPU factory does (render/driver/integrator_factory.cpp).
+// The CUDA back end's device check (gpu/cuda_integrators.h, cuda_scene.h).
 #include <string>
 
 #include "gpu/cuda_check.h"
@@ -24,21 +23,9 @@ std::string cudaDeviceDescription() {
            std::to_string(prop.multiProcessorCount) + " SMs, " + std::to_string(prop.totalGlobalMem >> 20) + " MiB)";
 }
 
-std::unique_ptr<Integrator> makeCudaIntegrator(const Scene& scene, const RenderSettings& st) {
+void prepareCudaDevice() {
     cudaDeviceDescription();           // DeviceUnavailable before any upload
     RL_CUDA_CHECK(cudaFree(nullptr));  // creates the context now, not inside the first timed iteration
-    if (st.mapping.id == Mapping::None) return makePtIntegratorCuda(scene, st);  // the catalog: pt only
-    switch (info(st.mapping.id).family) {
-        case MappingFamily::Pt:
-            return makePtMappingIntegratorCuda(scene, st);
-        case MappingFamily::Bidir:
-            return makeBidirMappingIntegratorCuda(scene, st);
-        case MappingFamily::OwnBpt:
-            return makeOwnBptMappingIntegratorCuda(scene, st);
-        case MappingFamily::None:
-            break;
-    }
-    throw std::invalid_argument("no CUDA integrator for these settings");
 }
 
 }  // namespace rl

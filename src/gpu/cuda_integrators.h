@@ -1,5 +1,7 @@
-// The integrators of the CUDA back end (plain C++ interface: the factory includes it without CUDA
-// headers). In a build without CUDA, src/gpu/no_cuda.cpp defines these and throws DeviceUnavailable.
+// The integrators of the CUDA back end, one per family of the catalog (plain C++ interface: the factory,
+// render/driver/integrator_factory.cpp, includes it without CUDA headers). Each checks for a device first and
+// throws DeviceUnavailable without a usable GPU; in a build without CUDA, src/gpu/no_cuda.cpp defines them all
+// that way.
 #pragma once
 
 #include <memory>
@@ -9,9 +11,12 @@
 
 namespace rl {
 
-// pt (one thread per pixel), the PT mappings, the bidirectional mappings, streaming-bpt and multi-bpt, over
-// raylab's BVH in device memory. Throws DeviceUnavailable without a usable GPU.
-std::unique_ptr<Integrator> makeCudaIntegrator(const Scene& scene, const RenderSettings& settings);
+// pt (no mapping; one thread per pixel), the PT mappings, the reference bidirectional estimators' mappings,
+// streaming-bpt and multi-bpt, over raylab's BVH in device memory.
+std::unique_ptr<Integrator> makePtIntegratorCuda(const Scene& scene, const RenderSettings& settings);
+std::unique_ptr<Integrator> makePtMappingIntegratorCuda(const Scene& scene, const RenderSettings& settings);
+std::unique_ptr<Integrator> makeBidirMappingIntegratorCuda(const Scene& scene, const RenderSettings& settings);
+std::unique_ptr<Integrator> makeOwnBptMappingIntegratorCuda(const Scene& scene, const RenderSettings& settings);
 
 // Name, compute capability and memory of the current device; throws DeviceUnavailable.
 std::string cudaDeviceDescription();

@@ -9,10 +9,14 @@
 #include <utility>
 
 #include "accel/bvh_builder.h"
+#include "gpu/cuda_integrators.h"
 #include "gpu/device_scene.h"
 #include "render/integrator.h"
 
 namespace rl {
+
+// Throws DeviceUnavailable without a usable GPU, then creates the CUDA context (cuda_integrators.cu).
+void prepareCudaDevice();
 
 struct CudaScene {
     Bvh bvh;
@@ -33,15 +37,11 @@ struct WithCudaScene : CudaSceneOwner, I {
         : CudaSceneOwner{std::move(c)}, I(cuda->tracer(), cuda->device.view(), std::forward<Args>(args)...) {}
 };
 
+// Every CUDA integrator is made here: the device checked, the scene uploaded, then I constructed over it.
 template <class I, class... Args>
 std::unique_ptr<Integrator> makeOnDevice(const Scene& scene, Args&&... args) {
+    prepareCudaDevice();
     return std::make_unique<WithCudaScene<I>>(std::make_unique<CudaScene>(scene), std::forward<Args>(args)...);
 }
-
-// The CUDA integrators of each family (pt_cuda.cu, bidir_cuda.cu, own_bpt_cuda.cu).
-std::unique_ptr<Integrator> makePtIntegratorCuda(const Scene& scene, const RenderSettings& settings);
-std::unique_ptr<Integrator> makePtMappingIntegratorCuda(const Scene& scene, const RenderSettings& settings);
-std::unique_ptr<Integrator> makeBidirMappingIntegratorCuda(const Scene& scene, const RenderSettings& settings);
-std::unique_ptr<Integrator> makeOwnBptMappingIntegratorCuda(const Scene& scene, const RenderSettings& settings);
 
 }  // namespace rl

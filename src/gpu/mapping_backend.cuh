@@ -82,7 +82,6 @@ class GpuMappingBackend {
         RL_CUDA_CHECK(cudaGetLastError());
     }
 
-    void zeroWords(uint32_t* a, size_t n) const { RL_CUDA_CHECK(cudaMemset(a, 0, n * 4)); }
     void zeroFloats(float* a, size_t n) const { RL_CUDA_CHECK(cudaMemset(a, 0, n * 4)); }
     void fillWords(uint32_t* a, size_t n, uint32_t v) const {
         if (v != 0 && v != ~0u) throw std::invalid_argument("fillWords: byte patterns only (0 or all bits set)");

@@ -3,14 +3,25 @@
 
 namespace rl {
 
-namespace {
-constexpr const char* kNoCuda =
-    "--device cuda: this raylab was built without the CUDA back end (nvcc was not found when it was configured)";
+std::string cudaDeviceDescription() {
+    throw DeviceUnavailable(
+        "--device cuda: this raylab was built without the CUDA back end (nvcc was not found when it was configured)");
 }
-
-std::unique_ptr<Integrator> makeCudaIntegrator(const Scene&, const RenderSettings&) {
-    throw DeviceUnavailable(kNoCuda);
+std::unique_ptr<Integrator> makePtIntegratorCuda(const Scene&, const RenderSettings&) {
+    cudaDeviceDescription();
+    return nullptr;
 }
-std::string cudaDeviceDescription() { throw DeviceUnavailable(kNoCuda); }
+std::unique_ptr<Integrator> makePtMappingIntegratorCuda(const Scene&, const RenderSettings&) {
+    cudaDeviceDescription();
+    return nullptr;
+}
+std::unique_ptr<Integrator> makeBidirMappingIntegratorCuda(const Scene&, const RenderSettings&) {
+    cudaDeviceDescription();
+    return nullptr;
+}
+std::unique_ptr<Integrator> makeOwnBptMappingIntegratorCuda(const Scene&, const RenderSettings&) {
+    cudaDeviceDescription();
+    return nullptr;
+}
 
 }  // namespace rl

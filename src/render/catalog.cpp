@@ -74,13 +74,6 @@ constexpr NamedValue<MisHeuristic> kMis[] = {
 };
 
 template <class Row>
-std::string joinNames(std::span<const Row> rows) {
-    std::string s;
-    for (const Row& r : rows) s += (s.empty() ? "" : ", ") + std::string(r.name);
-    return s;
-}
-
-template <class Row>
 const Row* findName(std::span<const Row> rows, std::string_view name) {
     for (const Row& r : rows)
         if (name == r.name) return &r;
@@ -171,6 +164,20 @@ std::string mappingNamesOf(const Algorithm* a) {
     return s.empty() ? "none" : s;
 }
 
+std::string kernelConfigsOf(const MappingInfo& m) {
+    std::string k;
+    for (uint32_t n = 1; n < 32; ++n)
+        if (m.kernelConfigs & (1u << n)) k += (k.empty() ? "" : "|") + std::to_string(n);
+    return k;
+}
+
+std::string kernelConfigsText() {
+    std::string s;
+    for (const MappingInfo& m : kMappings)
+        if (m.kernelConfigs) s += (s.empty() ? "" : ", ") + std::string(m.name) + " " + kernelConfigsOf(m);
+    return s;
+}
+
 std::string formatCatalog() {
     std::string o;
     char line[256];
@@ -181,9 +188,7 @@ std::string formatCatalog() {
     }
     o += "mappings (--mapping; a mapping implies its --algo):\n";
     for (const MappingInfo& m : kMappings) {
-        std::string kernels;
-        for (uint32_t k = 1; k < 32; ++k)
-            if (m.kernelConfigs & (1u << k)) kernels += (kernels.empty() ? "--kernels " : "|") + std::to_string(k);
+        const std::string kernels = m.kernelConfigs ? "--kernels " + kernelConfigsOf(m) : "";
         std::snprintf(line, sizeof line, "  %-16s %-8s %-21s %-18s %s\n", m.name, nameOf(m.algorithm), m.thesis,
                       kernels.c_str(), devicesText(m.devices).c_str());
         o += line;

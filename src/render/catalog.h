@@ -107,6 +107,19 @@ MisHeuristic parseMis(std::string_view name, std::string_view option = "--mis");
 // Comma-separated names of the mappings of `a` (all mappings when a is empty).
 std::string mappingNamesOf(const Algorithm* a = nullptr);
 
+// Comma-separated names of a name table (help texts, error messages).
+template <class Row>
+std::string joinNames(std::span<const Row> rows) {
+    std::string s;
+    for (const Row& r : rows) s += (s.empty() ? "" : ", ") + std::string(r.name);
+    return s;
+}
+
+// A mapping's --kernels configurations, "1|2|3" ("" where --kernels does not apply).
+std::string kernelConfigsOf(const MappingInfo& m);
+// "regeneration-mk 1|2|3, streaming-mk 1|2|3|4": every mapping that takes --kernels.
+std::string kernelConfigsText();
+
 // The catalog as a human-readable table (`raylab list`).
 std::string formatCatalog();
 

@@ -32,11 +32,11 @@ void validateSettings(const RenderSettings& st) {
                                         ", not --algo " + nameOf(algo) + " (mappings of " + nameOf(algo) + ": " +
                                         mappingNamesOf(&algo) + ")");
         if (m.kernels && !mi.kernelConfigs)
-            throw std::invalid_argument(std::string("--kernels does not apply to ") + mi.name +
-                                        " (regeneration-mk: 1, 2 or 3; streaming-mk: 1, 2, 3 or 4)");
+            throw std::invalid_argument(std::string("--kernels does not apply to ") + mi.name + " (it applies to " +
+                                        kernelConfigsText() + ")");
         if (m.kernels && (m.kernels >= 32 || !(mi.kernelConfigs & (1u << m.kernels))))
-            throw std::invalid_argument("--kernels " + std::to_string(m.kernels) + ": " + mi.name + " has " +
-                                        (m.id == Mapping::StreamingMk ? "1, 2, 3 or 4" : "1, 2 or 3") + " kernels");
+            throw std::invalid_argument("--kernels " + std::to_string(m.kernels) + ": " + mi.name +
+                                        " has the configurations " + kernelConfigsOf(mi));
         if (!(mi.devices & deviceBit(st.device)))
             throw std::invalid_argument(std::string("mapping '") + mi.name + "' does not run on --device " +
                                         nameOf(st.device));

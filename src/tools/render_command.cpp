@@ -102,6 +102,7 @@ RenderSettings settingsOf(const RenderOptions& o) {
     if (o.spp && o.seconds > 0) throw std::invalid_argument("give either --spp or --time, not both");
     if (!(o.seconds >= 0) || !std::isfinite(o.seconds)) throw std::invalid_argument("--time must be >= 0 seconds");
     if (!o.log.empty() && o.reference.empty()) throw std::invalid_argument("--log needs --reference");
+    if (!std::isfinite(o.exposure)) throw std::invalid_argument("--exposure must be a finite number of stops");
     RenderSettings st;
     if (!o.algorithm.empty()) st.algorithm = parseAlgorithm(o.algorithm);  // else implied by --mapping
     st.device = parseDevice(o.device);
@@ -174,22 +175,20 @@ void addRenderCommand(CLI::App& app, RenderOptions& o) {
     cmd->add_option("scene", o.scene.spec, "Scene file (.obj, .ply, .xml) or built-in name (smallvcm:0..3, furnace:A)")
         ->required();
     cmd->add_option("--algo", o.algorithm,
-                    "Algorithm: pt (path tracing), eye (eye-light preview), lt, bpt, lvc-bpt, ppm, sppm, pbpm, vcm "
-                    "(default: the mapping's, else pt; `raylab list` shows the catalog)");
-    cmd->add_option("--device", o.device, "Device: cpu or cuda (a GPU; raylab built with nvcc)");
+                    "Algorithm: " + joinNames(algorithmCatalog()) +
+                        " (default: the mapping's, else pt; `raylab list` shows the catalog)");
+    cmd->add_option("--device", o.device, "Device: " + joinNames(deviceNames()));
     cmd->add_option("--radius", o.radius, "Initial merge radius, fraction of the scene's bounding-sphere radius");
     cmd->add_option("--alpha", o.alpha, "Radius reduction alpha (r_i = r_0 / (i+1)^((1-alpha)/2))");
-    cmd->add_option("--photon-grid", o.photonGrid,
-                    "Photon search: full, stochastic-rectified, stochastic-original, kdtree");
-    cmd->add_option("--photon-query", o.photonQuery, "Photon query: naive or while");
+    cmd->add_option("--photon-grid", o.photonGrid, "Photon search: " + joinNames(photonGridNames()));
+    cmd->add_option("--photon-query", o.photonQuery, "Photon query: " + joinNames(photonQueryNames()));
     cmd->add_option("--mapping", o.mapping,
                     "Wide-SIMD mapping (docs/mappings.md; it implies its --algo): " + mappingNamesOf());
-    cmd->add_option("--kernels", o.kernels,
-                    "Kernels per step of regeneration-mk / streaming-mk: 1, 2, 3 (4: streaming-mk)");
+    cmd->add_option("--kernels", o.kernels, "Kernels per step: " + kernelConfigsText());
     cmd->add_option("--paths-per-frame", o.pathsPerFrame, "Paths per frame of a mapping (default: one per pixel)");
     cmd->add_option("--pool-size", o.poolSize, "Persistent lanes / path-state slots of regeneration and streaming");
-    cmd->add_option("--accel", o.accel, "Ray caster: embree or bvh (raylab's own)");
-    cmd->add_option("--mis", o.mis, "MIS heuristic: power or balance");
+    cmd->add_option("--accel", o.accel, "CPU ray caster: " + joinNames(accelNames()));
+    cmd->add_option("--mis", o.mis, "MIS heuristic: " + joinNames(misNames()));
     cmd->add_option("--spp", o.spp, "Iterations (one path per pixel each)");
     cmd->add_option("--time", o.seconds, "Render for this many seconds");
     cmd->add_option("--max-depth", o.maxDepth, "Maximum path segments (camera to first hit is one)");

@@ -35,14 +35,18 @@ struct Case {
     const char* mapping;
 };
 // Each runs the reference's sub-path steps, the multi-kernel ones storing NEE and connection contributions
-// before adding them: bit for bit the reference's image in a RAYLAB_STRICT_FP build; otherwise within the
-// rounding of the multiply-adds the compiler fuses differently in each context (render_compare.h).
+// before adding them: bit for bit the reference's image, counters and all, in a RAYLAB_STRICT_FP build. In
+// a default build g++ fuses multiply-adds by inlining context, so the same samples round differently and a
+// photon at the edge of the merge radius may count in one and not the other (seen: 1 merge in 1.25 million,
+// 9 of 65536 pixels, vcm-sk at 256x256): no tolerance would hold for every scene, so the test needs the
+// strict build (`make test-strict`, which CI runs).
 const Case kCases[] = {{"bpt", "naive-bpt"}, {"lvc-bpt", "lvc-bpt-sk"}, {"lvc-bpt", "lvc-bpt-mk"}, {"ppm", "ppm"},
                        {"sppm", "sppm"},     {"pbpm", "pbpm"},          {"vcm", "vcm-sk"},         {"vcm", "vcm-mk"}};
 
 // smallvcm:1 (area light, mirror and glass) and smallvcm:0 (point light: delta vertices, splats), 32x24;
 // the default pool (one lane per path) and a pool of 96 lanes that regenerate many times per pass.
 TEST(MappingsBidir, EveryMappingReproducesTheReferenceBitwise) {
+    if (!kStrictFp) GTEST_SKIP() << "bitwise equality needs a RAYLAB_STRICT_FP build: make test-strict";
     warningsQuiet() = true;
     for (const char* name : {"smallvcm:1", "smallvcm:0"}) {
         Scene s = loadScene(name);
@@ -53,8 +57,7 @@ TEST(MappingsBidir, EveryMappingReproducesTheReferenceBitwise) {
             ASSERT_GT(ref.stats.rays, 0u);
             for (uint32_t pool : {0u, 96u}) {
                 const RenderResult r = render(s, c.algo, c.mapping, pool);
-                expectSameRender(ref, r, std::string(name) + " " + c.mapping + " pool " + std::to_string(pool),
-                                 kStrictFp);
+                expectSameRender(ref, r, std::string(name) + " " + c.mapping + " pool " + std::to_string(pool));
                 EXPECT_EQ(r.stats.mapping.mapping, c.mapping);
                 EXPECT_GT(r.stats.mapping.memoryBytes, 0u);
                 ASSERT_FALSE(r.stats.mapping.kernels.empty());

@@ -8,17 +8,19 @@ namespace rl {
 std::unique_ptr<Integrator> makeIntegrator(const Scene& scene, const RenderSettings& st) {
     if (!scene.finalized()) throw std::invalid_argument("the scene is not finalized");
     if (scene.camera.width <= 0 || scene.camera.height <= 0) throw std::invalid_argument("empty image");
-    if (st.device == Device::Cuda) return makeCudaIntegrator(scene, st);
+    // validateSettings has checked that the catalog runs this algorithm or mapping on this device.
+    const bool cuda = st.device == Device::Cuda;
     const MappingFamily family = st.mapping.id == Mapping::None ? MappingFamily::None : info(st.mapping.id).family;
     switch (family) {
         case MappingFamily::None:
+            if (cuda) return makePtIntegratorCuda(scene, st);  // the catalog's only CUDA reference renderer
             return info(algorithmOf(st)).bidirectional ? makeBidirIntegrator(scene, st) : makePtIntegrator(scene, st);
         case MappingFamily::Pt:
-            return makePtMappingIntegratorCpu(scene, st);
+            return cuda ? makePtMappingIntegratorCuda(scene, st) : makePtMappingIntegratorCpu(scene, st);
         case MappingFamily::Bidir:
-            return makeBidirMappingIntegratorCpu(scene, st);
+            return cuda ? makeBidirMappingIntegratorCuda(scene, st) : makeBidirMappingIntegratorCpu(scene, st);
         case MappingFamily::OwnBpt:
-            return makeOwnBptMappingIntegratorCpu(scene, st);
+            return cuda ? makeOwnBptMappingIntegratorCuda(scene, st) : makeOwnBptMappingIntegratorCpu(scene, st);
     }
     throw std::invalid_argument("no integrator for these settings");
 }

@@ -24,7 +24,6 @@ class CpuMappingBackend {
  public:
     template <class T>
     using Buffer = HostBuffer<T>;
-    static constexpr const char* kHostFilm = "film (double)";
 
     uint32_t* allocWords(size_t n, const char* what, uint32_t fill) {
         words_.push_back(std::make_unique<std::vector<uint32_t>>(n, fill));
@@ -54,7 +53,6 @@ class CpuMappingBackend {
     // A launch has returned before these run (parallelFor joins), so plain accesses see every atomic.
     uint32_t read(const uint32_t* c) const { return *c; }
     void write(uint32_t* c, uint32_t v) const { *c = v; }
-    void zeroWords(uint32_t* a, size_t n) const { std::fill(a, a + n, 0u); }
     void fillWords(uint32_t* a, size_t n, uint32_t v) const { std::fill(a, a + n, v); }
     void zeroFloats(float* a, size_t n) const { std::fill(a, a + n, 0.f); }
     // a[0..n) -> exclusive prefix sums, a[n] = total (a device scan on a GPU).
@@ -82,7 +80,7 @@ class CpuMappingBackend {
 
     // The film of the PT mappings: each pixel adds its paths of the frame in path order, as the reference
     // adds its iterations. Returns the NaN/Inf results dropped.
-    void allocPtFilm(uint64_t pixels) { memory.push_back({kHostFilm, pixels * 3 * 8}); }
+    void allocPtFilm(uint64_t pixels) { memory.push_back({"film (double)", pixels * 3 * 8}); }
     uint64_t addPaths(const PtFrame& f, const float* res, Film& film) const {
         const uint64_t pixels = f.numPixels, first = f.firstPath;
         std::atomic<uint64_t> dropped{0};

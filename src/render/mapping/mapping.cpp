@@ -1,9 +1,12 @@
 // The resolved PT mapping settings and the SIMT statistics table (render/mapping/mapping.h).
 #include "render/mapping/mapping.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
+
+#include "render/mapping/path_state.h"
 
 namespace rl {
 
@@ -15,12 +18,28 @@ MappingConfig resolvePtMapping(const MappingConfig& c, uint64_t pixels) {
     if (!r.pathsPerFrame) r.pathsPerFrame = pixels;
     // Path indices within a frame are 32-bit, kNoPath excluded; slot arrays index with 32 bits too.
     if (r.pathsPerFrame >= (uint64_t(1) << 31)) throw std::invalid_argument("--paths-per-frame must be below 2^31");
-    if (!r.poolSize) r.poolSize = kDefaultPoolSize;
-    // Whole warps, no more than a frame's paths need.
-    uint64_t cap = (r.pathsPerFrame + kWarpSize - 1) / kWarpSize * kWarpSize;
-    if (r.poolSize > cap) r.poolSize = uint32_t(cap);
-    r.poolSize = (r.poolSize + kWarpSize - 1) / kWarpSize * kWarpSize;
+    // Path state in two slot arrays (threadsIn / threadsOut), shadow rays and hits.
+    const double bytesPerLane = 4.0 * (2 * PathSlots::kWords + ShadowSlots::kWords + HitSlots::kWords);
+    r.poolSize = lanePool(r, r.pathsPerFrame, bytesPerLane, "path state");
     return r;
+}
+
+uint32_t lanePool(const MappingConfig& c, uint64_t paths, double bytesPerLane, const std::string& what) {
+    auto warps = [](uint64_t lanes) { return (lanes + kWarpSize - 1) / kWarpSize * kWarpSize; };
+    uint64_t pool = std::min<uint64_t>(c.poolSize ? c.poolSize : kDefaultPoolSize, warps(paths));
+    pool = warps(pool);
+    if (pool * bytesPerLane <= kLaneMemoryBudgetBytes) return uint32_t(pool);
+    char line[320];
+    const double gib = double(1u << 30);
+    if (c.poolSize || bytesPerLane * kWarpSize > kLaneMemoryBudgetBytes) {
+        std::snprintf(line, sizeof line,
+                      "%s: %llu lanes x %.0f B of %s = %.1f GiB, more than the %.0f GiB a mapping may allocate "
+                      "per lane: lower --pool-size or --max-depth",
+                      nameOf(c.id), (unsigned long long)pool, bytesPerLane, what.c_str(), pool * bytesPerLane / gib,
+                      kLaneMemoryBudgetBytes / gib);
+        throw std::invalid_argument(line);
+    }
+    return uint32_t(uint64_t(kLaneMemoryBudgetBytes / bytesPerLane) / kWarpSize * kWarpSize);
 }
 
 static std::string bytes(double b) {
@@ -37,10 +56,9 @@ static std::string bytes(double b) {
 std::string formatMappingStats(const MappingStats& s) {
     std::string o;
     char line[256];
-    const bool pooled = s.mapping.rfind("naive", 0) != 0 || s.mapping == "naive-bpt";  // naive PT: a lane per path
     std::snprintf(line, sizeof line, "mapping %s (%u kernel%s), %llu paths/frame, %llu lanes, %llu frames\n",
                   s.mapping.c_str(), s.kernelCount, s.kernelCount == 1 ? "" : "s", (unsigned long long)s.pathsPerFrame,
-                  (unsigned long long)(pooled ? s.poolSize : s.pathsPerFrame), (unsigned long long)s.frames);
+                  (unsigned long long)s.poolSize, (unsigned long long)s.frames);
     o += line;
     std::snprintf(line, sizeof line, "  %-26s %9s %10s %10s %14s %14s\n", "kernel", "launches", "lane util",
                   "occupancy", "loaded/frame", "stored/frame");

@@ -42,7 +42,7 @@ struct KernelStats {
 struct MappingStats {
     std::string mapping;
     uint32_t kernelCount = 0;
-    uint64_t pathsPerFrame = 0, poolSize = 0, frames = 0;
+    uint64_t pathsPerFrame = 0, poolSize = 0, frames = 0;  // poolSize: the lanes launched
     std::vector<KernelStats> kernels;
     std::vector<std::pair<std::string, uint64_t>> memory;  // allocations (thesis Table 4.2)
     uint64_t memoryBytes = 0;
@@ -54,6 +54,15 @@ struct MappingStats {
 
 // The resolved settings of a PT mapping for an image of `pixels` pixels (throws on bad values).
 MappingConfig resolvePtMapping(const MappingConfig& c, uint64_t pixels);
+
+// What a mapping may allocate in per-lane memory (path state, per-lane vertex stores, scratch).
+constexpr double kLaneMemoryBudgetBytes = 2.0 * (1u << 30);
+
+// The lanes of a pooled mapping, the one rule for all of them: --pool-size (default kDefaultPoolSize), at
+// most `paths` rounded up to whole warps. The default shrinks, in whole warps, until bytesPerLane x lanes fits
+// kLaneMemoryBudgetBytes (the estimate does not depend on the pool); a --pool-size that does not fit, or a
+// lane that alone does not, is an error naming the options to change. `what` says what a lane holds.
+uint32_t lanePool(const MappingConfig& c, uint64_t paths, double bytesPerLane, const std::string& what);
 
 // Human-readable SIMT table (one line per kernel, then memory).
 std::string formatMappingStats(const MappingStats& s);

@@ -64,10 +64,10 @@ class BidirMappingRunner {
         baseRadius_ = st.radius * view.sceneRadius;
         alpha_ = st.alpha;
         n_ = uint32_t(view.camera.width) * uint32_t(view.camera.height);
-        const uint64_t cap = (uint64_t(n_) + kWarpSize - 1) / kWarpSize * kWarpSize;
-        pool_ = uint32_t(std::min<uint64_t>(st.mapping.poolSize ? st.mapping.poolSize : kDefaultPoolSize, cap));
-        pool_ = (pool_ + kWarpSize - 1) / kWarpSize * kWarpSize;
         perPath_ = base_.maxDepth + 1;
+        // Each lane keeps one light path's vertices and splats: perPath of each.
+        pool_ = lanePool(st.mapping, n_, double(perPath_) * double(sizeof(LightVertex) + sizeof(SplatRecord)),
+                         "light-path vertices and splats at --max-depth " + std::to_string(base_.maxDepth));
         laneVertices_.allocate(size_t(pool_) * perPath_);
         laneSplats_.allocate(size_t(pool_) * perPath_);
         pathVertices_.allocate(size_t(n_) * 2);

@@ -18,9 +18,6 @@
 
 namespace rl {
 
-// Beyond this vertex store a missing --max-depth (1024 by default) is the likely cause.
-constexpr double kMaxVertexStoreGiB = 8.0;
-
 template <class B, class Tracer, class Runner>
 class OwnBptIntegrator : public Integrator {
  public:
@@ -33,18 +30,20 @@ class OwnBptIntegrator : public Integrator {
         if (st.mapping.pathsPerFrame && st.mapping.pathsPerFrame != pairs)
             throw std::invalid_argument(std::string("--paths-per-frame: a frame of ") + nameOf(mapping_) +
                                         " is one BPT iteration, width x height = " + std::to_string(pairs) + " paths");
-        pool_ = bptPoolSize(st.mapping, pairs);
         if constexpr (kStreaming) {
-            // A sub-path stores at most maxDepth - 1 vertices (the sub-path steps end there): L. The vertex store
-            // 2 S L B (thesis Table 4.2) needs the user-set maximum path length.
+            // A sub-path stores at most maxDepth - 1 vertices (the sub-path steps end there): L. Each thread
+            // keeps both sub-paths' vertices, the vertex store 2 S L B of thesis Table 4.2.
             const uint32_t maxVertices = std::max(1u, maxDepth - 1);
-            const double gib = 2.0 * pool_ * maxVertices * VertexSlots::kBytes / double(1u << 30);
-            if (uint64_t(pool_) * maxVertices >= (uint64_t(1) << 31) || gib > kMaxVertexStoreGiB)
-                throw std::invalid_argument("streaming-bpt stores 2 x " + std::to_string(pool_) + " threads x " +
-                                            std::to_string(maxVertices) + " vertices (" + std::to_string(gib) +
-                                            " GiB): set --max-depth or --pool-size");
+            pool_ = lanePool(st.mapping, pairs, 2.0 * maxVertices * VertexSlots::kBytes,
+                             "vertex store at --max-depth " + std::to_string(maxDepth));
+            if (uint64_t(pool_) * maxVertices >= (uint64_t(1) << 31))
+                throw std::invalid_argument("streaming-bpt: " + std::to_string(pool_) + " threads x " +
+                                            std::to_string(maxVertices) +
+                                            " vertices exceed 32-bit slot indices: lower --pool-size or --max-depth");
             runner_ = std::make_unique<Runner>(backend_, pairs, pool_, maxVertices);
         } else {
+            pool_ = lanePool(st.mapping, pairs, 4.0 * (6 + 2 * SubpathSlots::kWords + VertexSlots::kWords + 2),
+                             "sub-path state");
             runner_ = std::make_unique<Runner>(backend_, pairs, pool_);
         }
         frame_ = backend_.allocFloats(size_t(pairs) * 3, "film (float)");

@@ -22,13 +22,4 @@ inline VcmParams bptParams(const SceneView& v, const RenderSettings& st, uint32_
     return p;
 }
 
-// Thread pool size of a BPT mapping: --pool-size (default an H100's resident threads), whole warps, at most
-// the pairs of a frame rounded up to a warp.
-inline uint32_t bptPoolSize(const MappingConfig& c, uint32_t pairs) {
-    uint64_t pool = c.poolSize ? c.poolSize : kDefaultPoolSize;
-    const uint64_t cap = (uint64_t(pairs) + kWarpSize - 1) / kWarpSize * kWarpSize;
-    pool = std::min<uint64_t>(pool, cap);
-    return uint32_t((pool + kWarpSize - 1) / kWarpSize * kWarpSize);
-}
-
 }  // namespace rl

@@ -48,7 +48,9 @@ class PtMappingIntegrator : public Integrator {
         ms.mapping = nameOf(cfg_.id);
         ms.kernelCount = runner_->kernels();
         ms.pathsPerFrame = cfg_.pathsPerFrame;
-        ms.poolSize = cfg_.poolSize;
+        // The lanes launched: one per path for the naive mappings, the pool for the others.
+        const bool lanePerPath = cfg_.id == Mapping::NaiveMk || cfg_.id == Mapping::NaiveSk;
+        ms.poolSize = lanePerPath ? cfg_.pathsPerFrame : cfg_.poolSize;
         ms.frames = stats.iterations;
         ms.memory = backend_.memory;
         for (const auto& m : ms.memory) ms.memoryBytes += m.second;
@@ -68,8 +70,6 @@ class PtMappingIntegrator : public Integrator {
         backend_.zeroRecords();
         runner_->resetCounts();
     }
-
-    B& backend() { return backend_; }
 
  private:
     Tracer tracer_;
