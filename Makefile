@@ -10,7 +10,7 @@ else
 CMAKE_FLAGS += -DRAYLAB_CUDA=OFF
 endif
 
-.PHONY: setup configure build demo test test-strict format format-check clean
+.PHONY: setup configure build demo test test-strict test-noembree format format-check clean
 
 setup:
 	@bash scripts/setup.sh
@@ -37,6 +37,19 @@ test-strict: setup
 	@cmake --build $(STRICT_BUILD) -j $(JOBS) --target test_render
 	@$(STRICT_BUILD)/tests/test_render --gtest_filter='Mappings*:MappingsBidir*:StreamingBptMapping*:MultiBptMapping*'
 
+# The GPU bundle's configuration without CUDA (scripts/gpu-bundle: RAYLAB_EMBREE=OFF, no -march=native): it must
+# build, render with raylab's BVH by default, refuse --accel embree with a clear error and link no Embree.
+NOEMBREE_BUILD ?= build-noembree
+test-noembree: setup
+	@cmake -S . -B $(NOEMBREE_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DRAYLAB_CUDA=OFF -DRAYLAB_EMBREE=OFF \
+		-DRAYLAB_NATIVE=OFF -DRAYLAB_WERROR=ON >/dev/null
+	@cmake --build $(NOEMBREE_BUILD) -j $(JOBS) --target raylab
+	@! ldd $(NOEMBREE_BUILD)/raylab | grep -q embree
+	@$(NOEMBREE_BUILD)/raylab render smallvcm:1 --size 64x64 --spp 2 -o $(NOEMBREE_BUILD)/smoke.exr --quiet
+	@! $(NOEMBREE_BUILD)/raylab render smallvcm:1 --size 64x64 --spp 2 --accel embree -o $(NOEMBREE_BUILD)/x.exr \
+		--quiet 2>$(NOEMBREE_BUILD)/embree.err
+	@grep -q 'RAYLAB_EMBREE=OFF' $(NOEMBREE_BUILD)/embree.err && echo "test-noembree: passed"
+
 # clang-format (.clang-format) over every C++ and CUDA source of the repository.
 FORMAT_FILES = $(shell git ls-files '*.h' '*.cpp' '*.cu' '*.cuh')
 format: setup
@@ -46,4 +59,4 @@ format-check: setup
 	@clang-format --dry-run --Werror $(FORMAT_FILES) && echo "format-check: $(words $(FORMAT_FILES)) files formatted"
 
 clean:
-	rm -rf $(BUILD) $(STRICT_BUILD) out
+	rm -rf $(BUILD) $(STRICT_BUILD) $(NOEMBREE_BUILD) out

@@ -35,3 +35,12 @@ add_test(NAME Example.BuildsAgainstInstalledPackage
     -DSCENE=${CMAKE_SOURCE_DIR}/../shared/scenes/cornell-box-mcguire/CornellBox-Original.obj
     -P ${CMAKE_CURRENT_SOURCE_DIR}/example/run_example.cmake)
 set_tests_properties(Example.BuildsAgainstInstalledPackage PROPERTIES TIMEOUT 600)
+
+# scripts/gpu-bundle and scripts/gpu-check with the CPU back end standing in for the GPU (their dry run).
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND AND TARGET raylab)
+  add_test(NAME GpuCheck.DryRun
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tools/gpu_check_dry_run.py ${CMAKE_SOURCE_DIR}
+      ${CMAKE_BINARY_DIR} ${CMAKE_BINARY_DIR}/gpu-check-dry-run)
+  set_tests_properties(GpuCheck.DryRun PROPERTIES TIMEOUT 600)
+endif()

@@ -1,7 +1,18 @@
 // Embree 3 ray caster (CPU only): the reference the own BVH is checked and timed against.
 #pragma once
 
+#ifndef RAYLAB_HAVE_EMBREE
+#define RAYLAB_HAVE_EMBREE 1
+#endif
+#if RAYLAB_HAVE_EMBREE
 #include <embree3/rtcore.h>
+#else  // RAYLAB_EMBREE=OFF: the types only, every use throws (accel/no_embree.cpp)
+struct RTCDeviceTy;
+struct RTCSceneTy;
+using RTCDevice = RTCDeviceTy*;
+using RTCScene = RTCSceneTy*;
+struct RTCIntersectContext {};
+#endif
 
 #include <memory>
 

@@ -34,3 +34,6 @@ target_compile_options(raylab_gpu PRIVATE
 # raylab_render brings the host parts: Scene (raylab_scene), buildBvh (raylab_accel), pathTracerParams.
 # Their TBB/Embree include paths reach nvcc, but no .cu file includes those headers.
 target_link_libraries(raylab_gpu PUBLIC raylab_render)
+if(RAYLAB_CUDA_SYNC_CHECK)
+  target_compile_definitions(raylab_gpu PRIVATE RAYLAB_CUDA_SYNC_CHECK)
+endif()

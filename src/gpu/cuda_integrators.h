@@ -21,4 +21,15 @@ std::unique_ptr<Integrator> makeOwnBptMappingIntegratorCuda(const Scene& scene, 
 // Name, compute capability and memory of the current device; throws DeviceUnavailable.
 std::string cudaDeviceDescription();
 
+// `raylab device-check`, the first step of scripts/gpu-check: driver and runtime versions, the device, a tiny
+// kernel's result checked on the host (so a broken environment fails in seconds), and the registers and
+// resident lanes (occupancy) of the PT mapping kernels. Throws DeviceUnavailable without a GPU.
+struct CudaSelfCheck {
+    std::string report;
+    bool ok = false;  // the tiny kernel computed what the host expected
+};
+CudaSelfCheck cudaSelfCheck();
+// Lines "kernel registers/thread local-bytes resident-lanes" for the PT mapping kernels (pt_cuda.cu).
+std::string ptMappingKernelOccupancy();
+
 }  // namespace rl

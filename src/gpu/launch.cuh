@@ -7,15 +7,17 @@
 #include <cuda_runtime.h>
 
 #include <cstdint>
+#include <string>
 
 #include "gpu/cuda_check.h"
+#include "render/mapping/simt.h"
 
 namespace rl {
 
 // 128 threads = 4 warps per block. The path kernel needs ~130 registers per
 // thread (sm_90, ptxas -v): an SM's 64K registers then hold 15 warps, of which
 // 256-thread blocks would use only 8 (one block), 128-thread blocks 12.
-constexpr int kGpuBlockSize = 128;
+constexpr int kGpuBlockSize = int(kLaunchBlockSize);  // render/mapping/simt.h: the mappings' launches too
 static_assert(kGpuBlockSize % 32 == 0, "whole warps per block: gpuActiveLanes relies on it");
 
 // Grid-stride loop: correct for any grid size; launched with one thread per
@@ -36,17 +38,17 @@ __device__ inline unsigned gpuActiveLanes(int64_t i, int64_t count) {
     return remaining >= 32 ? 0xffffffffu : (1u << remaining) - 1u;
 }
 
-// Asynchronous on `stream`; launch errors are checked (and, in debug builds,
-// faults inside the kernel, by synchronizing: see RL_CUDA_CHECK_LAUNCH).
+// Asynchronous on `stream`; launch errors are checked (and, in debug and RAYLAB_CUDA_SYNC_CHECK builds,
+// faults inside the kernel, by synchronizing: see RL_CUDA_CHECK_KERNEL). `name` names the kernel in errors.
 template <class Body>
-void gpuParallelFor(int64_t count, Body body, cudaStream_t stream = nullptr) {
+void gpuParallelFor(const char* name, int64_t count, Body body, cudaStream_t stream = nullptr) {
     if (count <= 0) return;
     // The grid's x dimension is limited to 2^31 - 1 blocks; beyond that the stride loop takes over.
     const int64_t maxBlocks = 0x7fffffff;
     int64_t blocks = (count + kGpuBlockSize - 1) / kGpuBlockSize;
     if (blocks > maxBlocks) blocks = maxBlocks;
     gridStrideKernel<<<unsigned(blocks), kGpuBlockSize, 0, stream>>>(count, body);
-    RL_CUDA_CHECK_LAUNCH();
+    RL_CUDA_CHECK_KERNEL(std::string(name));
 }
 
 }  // namespace rl

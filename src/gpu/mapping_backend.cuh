@@ -64,10 +64,20 @@ class GpuMappingBackend {
     template <class K>
     void launch(const K& k, uint32_t lanes, const BvhTracer& tracer) {
         if (!lanes) return;
-        const uint32_t threads = (lanes + kWarpSize - 1) / kWarpSize * kWarpSize;
-        const uint32_t blocks = (threads + kGpuBlockSize - 1) / kGpuBlockSize;
-        mappingWarpKernel<<<blocks, kGpuBlockSize>>>(k, lanes, tracer);
-        RL_CUDA_CHECK_LAUNCH();
+        mappingWarpKernel<<<unsigned(launchedBlocks(lanes)), kLaunchBlockSize>>>(k, lanes, tracer);
+        RL_CUDA_CHECK_KERNEL(kernelName<K>());
+    }
+    // The lanes of kernel K that fit the device at once (cudaOccupancyMaxActiveBlocksPerMultiprocessor from its
+    // register and shared-memory use, times the SMs): the size of a persistent launch. `model`, the CPU back
+    // end's answer, is not used.
+    template <class K>
+    uint32_t residentLanes(uint32_t /*model*/) const {
+        int device = 0, sms = 0, blocksPerSm = 0;
+        RL_CUDA_CHECK(cudaGetDevice(&device));
+        RL_CUDA_CHECK(cudaDeviceGetAttribute(&sms, cudaDevAttrMultiProcessorCount, device));
+        RL_CUDA_CHECK(
+            cudaOccupancyMaxActiveBlocksPerMultiprocessor(&blocksPerSm, mappingWarpKernel<K>, kLaunchBlockSize, 0));
+        return uint32_t(blocksPerSm > 0 ? blocksPerSm : 1) * uint32_t(sms) * kLaunchBlockSize;
     }
     uint32_t read(const uint32_t* c) const {
         uint32_t v = 0;

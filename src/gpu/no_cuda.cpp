@@ -6,8 +6,14 @@ namespace rl {
 
 std::string cudaDeviceDescription() {
     throw DeviceUnavailable(
-        "--device cuda: this raylab was built without the CUDA back end (nvcc was not found when it was configured)");
+        "--device cuda: this raylab was built without the CUDA back end (configured with RAYLAB_CUDA=OFF or without "
+        "nvcc)");
 }
+CudaSelfCheck cudaSelfCheck() {
+    cudaDeviceDescription();
+    return {};
+}
+std::string ptMappingKernelOccupancy() { return cudaDeviceDescription(); }
 std::unique_ptr<Integrator> makePtIntegratorCuda(const Scene&, const RenderSettings&) {
     cudaDeviceDescription();
     return nullptr;

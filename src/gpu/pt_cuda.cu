@@ -40,7 +40,7 @@ void launchIteration(const SceneView& view, const BvhTracer& tracer, const PathT
                      double* film, RayCounters* counters) {
     const int64_t width = view.camera.width, count = width * view.camera.height;
     gpuParallelFor(
-        count,
+        "pt iteration", count,
         [=] __device__(int64_t i) {
             const uint32_t px = uint32_t(i % width), py = uint32_t(i / width);
             PathResult r = tracePath(view, tracer, params, px, py, iteration);
@@ -102,7 +102,7 @@ struct PtMappingCuda : PtMappingIntegrator<GpuMappingBackend, BvhTracer> {
 
 void addPathsOnDevice(const PtFrame& f, const float* results, double* film, unsigned long long* dropped) {
     const uint64_t pixels = f.numPixels, first = f.firstPath, n = f.numPaths;
-    gpuParallelFor(int64_t(pixels), [=] __device__(int64_t p) {
+    gpuParallelFor("add paths to film", int64_t(pixels), [=] __device__(int64_t p) {
         uint32_t d = 0;
         for (uint64_t j = firstPathOfPixel(first, pixels, uint64_t(p)); j < n; j += pixels) {
             bool bad;
@@ -114,6 +114,26 @@ void addPathsOnDevice(const PtFrame& f, const float* results, double* film, unsi
         }
         if (d) atomicAdd(dropped, (unsigned long long)d);
     });
+}
+
+namespace {
+template <class K>
+std::string occupancyLine(const char* name, const GpuMappingBackend& b) {
+    cudaFuncAttributes a{};
+    RL_CUDA_CHECK(cudaFuncGetAttributes(&a, mappingWarpKernel<K>));
+    return std::string("  ") + name + ": " + std::to_string(a.numRegs) + " registers/thread, " +
+           std::to_string(a.localSizeBytes) + " B local (spills, stack), " + std::to_string(b.residentLanes<K>(0)) +
+           " resident lanes\n";
+}
+}  // namespace
+
+std::string ptMappingKernelOccupancy() {
+    GpuMappingBackend b;
+    return "PT mapping kernels (blocks of " + std::to_string(kLaunchBlockSize) + " threads):\n" +
+           occupancyLine<SingleKernel>("path (naive-sk, regeneration-sk)", b) +
+           occupancyLine<ExtendKernel>("extend (naive-mk, regeneration-mk)", b) +
+           occupancyLine<StreamExtendKernel>("extend (streaming-mk)", b) +
+           occupancyLine<PersistentTraceKernel>("trace (streaming-mk, 4 kernels)", b);
 }
 
 std::unique_ptr<Integrator> makePtIntegratorCuda(const Scene& scene, const RenderSettings& st) {

@@ -96,7 +96,7 @@ class VplCuda : public VplGpuShader {
         for (size_t gi = 0; gi < groups.size(); ++gi) {
             const uint32_t run0 = firstRun[gi], runs1 = firstRun[gi + 1];
             const uint32_t rep = groups[gi].representative;
-            gpuParallelFor(int64_t(runs1 - run0) * int64_t(pixels), [=] __device__(int64_t i) {
+            gpuParallelFor("vpl global shading", int64_t(runs1 - run0) * int64_t(pixels), [=] __device__(int64_t i) {
                 const LayerRun run = r[run0 + uint32_t(uint64_t(i) / pixels)];
                 const uint64_t idx = run.layer * pixels + uint64_t(i) % pixels;
                 const DeepSample& x = samples[idx];
@@ -123,7 +123,7 @@ class VplCuda : public VplGpuShader {
         DeviceBuffer<float> dRamp(ramp);
         shadeLocalKernel<<<unsigned(lights.size()), kLocalThreads>>>(
             cuda_.device.view(), samples_.data(), pixels_, dLights.data(), dRamp.data(), params_, sums_.data());
-        RL_CUDA_CHECK_LAUNCH();
+        RL_CUDA_CHECK_KERNEL(std::string("vpl local shading"));
         RL_CUDA_CHECK(cudaDeviceSynchronize());  // before the light buffers are freed
     }
 

@@ -23,7 +23,7 @@ namespace rl {
 struct RenderSettings {
     std::optional<Algorithm> algorithm;  // unset: the mapping's algorithm, else pt
     Device device = Device::Cpu;
-    Accel accel = Accel::Embree;  // CPU ray caster; the CUDA back end always uses raylab's BVH
+    Accel accel = kDefaultAccel;  // CPU ray caster; the CUDA back end always uses raylab's BVH
     uint32_t maxDepth = 0;        // 0: the scene file's value, else unlimited (safety cap kDefaultMaxDepth)
     MisHeuristic heuristic = MisHeuristic::Power;
     uint32_t seed = 0;

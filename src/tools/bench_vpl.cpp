@@ -13,7 +13,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "accel/embree_tracer.h"
+#include "accel/ray_caster.h"
 #include "core/image.h"
 #include "core/log.h"
 #include "render/driver/driver.h"
@@ -42,19 +42,20 @@ struct VplBenchArgs {
 // Pixels whose centre ray first meets a glossy surface.
 std::vector<uint8_t> glossyMask(const Scene& scene) {
     SceneView v = scene.view();
-    EmbreeScene embree(v);
-    EmbreeTracer tracer = embree.tracer();
+    RayCaster caster(v, kDefaultAccel);
     std::vector<uint8_t> mask(size_t(v.camera.width) * v.camera.height, 0);
-    for (int y = 0; y < v.camera.height; ++y)
-        for (int x = 0; x < v.camera.width; ++x) {
-            Ray ray;
-            ray.origin = v.camera.position;
-            ray.dir = v.camera.directionThrough(float(x) + 0.5f, float(y) + 0.5f);
-            Hit hit;
-            if (!tracer.intersect(ray, hit)) continue;
-            SurfaceHit sh = computeSurfaceHit(v, ray, hit);
-            mask[size_t(y) * v.camera.width + x] = isGlossy(v.materials[sh.material]) ? 1 : 0;
-        }
+    caster.visit([&](const auto& tracer) {
+        for (int y = 0; y < v.camera.height; ++y)
+            for (int x = 0; x < v.camera.width; ++x) {
+                Ray ray;
+                ray.origin = v.camera.position;
+                ray.dir = v.camera.directionThrough(float(x) + 0.5f, float(y) + 0.5f);
+                Hit hit;
+                if (!tracer.intersect(ray, hit)) continue;
+                SurfaceHit sh = computeSurfaceHit(v, ray, hit);
+                mask[size_t(y) * v.camera.width + x] = isGlossy(v.materials[sh.material]) ? 1 : 0;
+            }
+    });
     return mask;
 }
 

@@ -5,7 +5,9 @@
 #include <string>
 #include <vector>
 
+#include "accel/accel_kind.h"
 #include "core/vec.h"
+#include "render/catalog.h"
 #include "vpl/vpl_params.h"
 
 namespace rl {
@@ -42,7 +44,7 @@ struct RenderOptions {
     SceneArgs scene;
     std::string algorithm;  // empty: the mapping's, else pt
     std::string device = "cpu";
-    std::string accel = "embree";
+    std::string accel = nameOf(kDefaultAccel);  // embree, or bvh in a build without Embree
     std::string mis = "power";
     uint32_t spp = 0;
     double seconds = 0.0;
@@ -71,6 +73,7 @@ void addBenchRunOptions(CLI::App* cmd, int& threads, int& repeats, std::string& 
 void addRenderCommand(CLI::App& app, RenderOptions& options);
 void addInfoCommand(CLI::App& app);
 void addDiffCommand(CLI::App& app);
+void addCompareCommand(CLI::App& app);  // compare_command.cpp
 void addConvertCommand(CLI::App& app);
 void addBenchCommands(CLI::App& app);
 void addRteCommand(CLI::App& app);   // rte_command.cpp

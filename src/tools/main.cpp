@@ -1,4 +1,4 @@
-// The `raylab` command: render, info, diff, convert, bench, rte, list.
+// The `raylab` command: render, info, diff, compare, convert, bench, rte, list, device-check.
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
     rl::addRenderCommand(app, render);
     rl::addInfoCommand(app);
     rl::addDiffCommand(app);
+    rl::addCompareCommand(app);
     rl::addConvertCommand(app);
     rl::addBenchCommands(app);
     rl::addRteCommand(app);

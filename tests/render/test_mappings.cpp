@@ -161,6 +161,30 @@ TEST(Mappings, NaiveUtilizationFallsWithDepthAndRegenerationKeepsItUp) {
     EXPECT_GT(naive.stats.mapping.memoryBytes, sk.stats.mapping.memoryBytes);
 }
 
+// Launches are whole blocks of kLaunchBlockSize threads on both back ends, so a pool or a live count that is
+// not a multiple of 128 leaves tail warps without lanes in the last block. They must take no work:
+// RegenerationPTsk's tail warp once waited forever for a path it had no lane for (a 100 x 100 image, a pool
+// of 200), and StreamingPTmk's persistent ray cast let tail warps trace batches whose counts were dropped.
+TEST(Mappings, TailWarpsOfTheLastBlockTakeNoWork) {
+    EXPECT_EQ(launchedWarps(200), 8u);  // two blocks: 7 warps hold the 200 lanes, the 8th holds none
+    EXPECT_EQ(launchedWarps(128), 4u);
+    warningsQuiet() = true;
+    Scene s = loadScene("smallvcm:1");
+    s.camera.width = s.camera.height = 100;
+    const RenderResult ref = render(s, nullptr, 0, 0, 0);
+    for (const Case& c : {Case{"regeneration-sk", 0}, Case{"streaming-mk", 4}}) {
+        const RenderResult r = render(s, c.mapping, c.kernels, 0, 200);
+        expectSameRender(ref, r, c.mapping);
+        uint64_t rays = 0;
+        for (const KernelStats& k : r.stats.mapping.kernels) rays += k.total.rays;
+        EXPECT_EQ(rays, ref.stats.rays) << c.mapping << ": rays traced by tail warps went uncounted";
+    }
+    // Every warp with lanes asks the queue for paths in its first loop iteration: the 7 warps (224 lanes, the
+    // pool in whole warps) are counted there in each of the 3 frames, the tail warp is not.
+    const RenderResult sk = render(s, "regeneration-sk", 0, 0, 200);
+    EXPECT_EQ(kernelNamed(sk.stats.mapping, "path:regenerate").perStep.at(0).launchedLanes, 3u * 224u);
+}
+
 // naive-mk and naive-sk group the same 32 consecutive paths into a warp, so
 // at every step the same lanes are live: their per-step counters agree exactly
 // (the multi-kernel extend launches and the single kernel's loop iterations).

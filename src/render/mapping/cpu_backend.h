@@ -41,7 +41,8 @@ class CpuMappingBackend {
     }
     template <class K, class Tracer>
     void launch(const K& k, uint32_t lanes, const Tracer& tracer) {
-        const int64_t warps = (int64_t(lanes) + kWarpSize - 1) / kWarpSize;
+        if (!lanes) return;
+        const int64_t warps = int64_t(launchedWarps(lanes));  // whole blocks, as on the GPU
         parallelFor(
             warps,
             [&](int64_t wi) {
@@ -49,6 +50,12 @@ class CpuMappingBackend {
                 k.run(w, tracer);
             },
             1);
+    }
+    // The lanes of kernel K resident at once on the GPU the CPU back end models: `model`, the H100 figure of
+    // render/mapping/simt_target.h (the CUDA back end asks the device instead).
+    template <class K>
+    uint32_t residentLanes(uint32_t model) const {
+        return model;
     }
     // A launch has returned before these run (parallelFor joins), so plain accesses see every atomic.
     uint32_t read(const uint32_t* c) const { return *c; }

@@ -10,7 +10,7 @@
 
 namespace rl {
 
-MappingConfig resolvePtMapping(const MappingConfig& c, uint64_t pixels) {
+MappingConfig resolvePtMapping(const MappingConfig& c, uint64_t pixels, uint32_t defaultPool) {
     if (info(c.id).family != MappingFamily::Pt)
         throw std::invalid_argument(std::string("not a PT mapping: '") + nameOf(c.id) + "'");
     MappingConfig r = c;
@@ -20,13 +20,14 @@ MappingConfig resolvePtMapping(const MappingConfig& c, uint64_t pixels) {
     if (r.pathsPerFrame >= (uint64_t(1) << 31)) throw std::invalid_argument("--paths-per-frame must be below 2^31");
     // Path state in two slot arrays (threadsIn / threadsOut), shadow rays and hits.
     const double bytesPerLane = 4.0 * (2 * PathSlots::kWords + ShadowSlots::kWords + HitSlots::kWords);
-    r.poolSize = lanePool(r, r.pathsPerFrame, bytesPerLane, "path state");
+    r.poolSize = lanePool(r, r.pathsPerFrame, bytesPerLane, "path state", defaultPool);
     return r;
 }
 
-uint32_t lanePool(const MappingConfig& c, uint64_t paths, double bytesPerLane, const std::string& what) {
+uint32_t lanePool(const MappingConfig& c, uint64_t paths, double bytesPerLane, const std::string& what,
+                  uint32_t defaultPool) {
     auto warps = [](uint64_t lanes) { return (lanes + kWarpSize - 1) / kWarpSize * kWarpSize; };
-    uint64_t pool = std::min<uint64_t>(c.poolSize ? c.poolSize : kDefaultPoolSize, warps(paths));
+    uint64_t pool = std::min<uint64_t>(c.poolSize ? c.poolSize : std::max(defaultPool, kWarpSize), warps(paths));
     pool = warps(pool);
     if (pool * bytesPerLane <= kLaneMemoryBudgetBytes) return uint32_t(pool);
     char line[320];

@@ -19,7 +19,7 @@ struct MappingConfig {
     Mapping id = Mapping::None;  // None: no mapping (the reference renderer)
     uint32_t kernels = 0;        // regeneration-mk: 1, 2 or 3; streaming-mk: 1 to 4 (0: 3, the thesis's pseudo-code)
     uint64_t pathsPerFrame = 0;  // 0: one path per pixel
-    uint32_t poolSize = 0;       // 0: kDefaultPoolSize, at most the paths per frame
+    uint32_t poolSize = 0;       // 0: the back end's resident lanes (lanePool), at most the paths per frame
 };
 
 // SIMT counters of one kernel, summed over its launches (perStep: by launch
@@ -52,17 +52,20 @@ struct MappingStats {
     bool empty() const { return mapping.empty(); }
 };
 
-// The resolved settings of a PT mapping for an image of `pixels` pixels (throws on bad values).
-MappingConfig resolvePtMapping(const MappingConfig& c, uint64_t pixels);
+// The resolved settings of a PT mapping for an image of `pixels` pixels (throws on bad values); defaultPool:
+// the pool without --pool-size (lanePool).
+MappingConfig resolvePtMapping(const MappingConfig& c, uint64_t pixels, uint32_t defaultPool = kDefaultPoolSize);
 
 // What a mapping may allocate in per-lane memory (path state, per-lane vertex stores, scratch).
 constexpr double kLaneMemoryBudgetBytes = 2.0 * (1u << 30);
 
-// The lanes of a pooled mapping, the one rule for all of them: --pool-size (default kDefaultPoolSize), at
+// The lanes of a pooled mapping, the one rule for all of them: --pool-size (default `defaultPool`: the lanes
+// of the mapping's persistent kernel resident on the device, B::residentLanes; kDefaultPoolSize on the CPU), at
 // most `paths` rounded up to whole warps. The default shrinks, in whole warps, until bytesPerLane x lanes fits
 // kLaneMemoryBudgetBytes (the estimate does not depend on the pool); a --pool-size that does not fit, or a
 // lane that alone does not, is an error naming the options to change. `what` says what a lane holds.
-uint32_t lanePool(const MappingConfig& c, uint64_t paths, double bytesPerLane, const std::string& what);
+uint32_t lanePool(const MappingConfig& c, uint64_t paths, double bytesPerLane, const std::string& what,
+                  uint32_t defaultPool = kDefaultPoolSize);
 
 // Human-readable SIMT table (one line per kernel, then memory).
 std::string formatMappingStats(const MappingStats& s);

@@ -14,6 +14,17 @@ namespace rl {
 constexpr uint32_t kWarpSize = 32;
 constexpr uint32_t kNoPath = 0xffffffffu;  // an idle slot (no path assigned)
 
+// The launch geometry of both back ends: a launch over `lanes` lanes runs whole blocks of kLaunchBlockSize
+// threads (as CUDA must), so the last block can hold warps with no lane below `lanes` (its tail warps). The
+// CPU back end runs those warps too, so a kernel that mishandles them (spins, takes work, counts) fails on
+// the CPU as it would on the GPU.
+constexpr uint32_t kLaunchBlockSize = 128;
+static_assert(kLaunchBlockSize % kWarpSize == 0, "whole warps per block");
+RL_HD constexpr uint64_t launchedBlocks(uint64_t lanes) { return (lanes + kLaunchBlockSize - 1) / kLaunchBlockSize; }
+RL_HD constexpr uint64_t launchedWarps(uint64_t lanes) {
+    return launchedBlocks(lanes) * (kLaunchBlockSize / kWarpSize);
+}
+
 RL_HD inline uint32_t popCount(uint32_t x) {
 #if defined(__CUDA_ARCH__)
     return uint32_t(__popc(x));
@@ -72,8 +83,10 @@ struct CpuWarp {
     }
     // Warp-aggregated atomic: one fetch_add of n (the warp's total) for all lanes; every lane gets the base.
     RL_HD static uint32_t fetchAdd(uint32_t* counter, uint32_t n) { return n ? atomicFetchAdd(counter, n) : 0u; }
-    // One atomic per counter and warp: the warp's active mask and its lanes' traffic.
-    static void record(LaunchRecord* r, uint32_t activeMask, const LaneTraffic* t) {
+    // One atomic per counter and warp: the warp's active mask and its lanes' traffic. A block's tail warp
+    // (no lane launched) records nothing, on both back ends.
+    void record(LaunchRecord* r, uint32_t activeMask, const LaneTraffic* t) const {
+        if (first >= count) return;
         LaneTraffic sum;
         for (int l = 0; l < kLanes; ++l) {
             sum.loaded += t[l].loaded;
@@ -96,6 +109,16 @@ struct CpuWarp {
         if (sum.shadowRays) atomicAdd64(&r->shadowRays, sum.shadowRays);
     }
 };
+
+// Whether any lane of warp w was launched (false for a block's tail warps, which must take no work: a
+// persistent warp without lanes would otherwise wait forever for work it cannot take, or take work it
+// cannot report).
+template <class W>
+RL_HD bool warpHasLanes(const W& w) {
+    bool valid[W::kLanes];
+    for (int l = 0; l < W::kLanes; ++l) valid[l] = w.valid(l);
+    return w.ballot(valid) != 0;
+}
 
 // Rank of lane l among the lanes set in mask (its target offset in a warp-aggregated compaction).
 RL_HD inline uint32_t laneRank(uint32_t mask, uint32_t laneBit) { return popCount(mask & (laneBit - 1u)); }

@@ -67,7 +67,8 @@ class BidirMappingRunner {
         perPath_ = base_.maxDepth + 1;
         // Each lane keeps one light path's vertices and splats: perPath of each.
         pool_ = lanePool(st.mapping, n_, double(perPath_) * double(sizeof(LightVertex) + sizeof(SplatRecord)),
-                         "light-path vertices and splats at --max-depth " + std::to_string(base_.maxDepth));
+                         "light-path vertices and splats at --max-depth " + std::to_string(base_.maxDepth),
+                         b_.template residentLanes<PersistentPassKernel<Tracer>>(kDefaultPoolSize));
         laneVertices_.allocate(size_t(pool_) * perPath_);
         laneSplats_.allocate(size_t(pool_) * perPath_);
         pathVertices_.allocate(size_t(n_) * 2);

@@ -254,6 +254,7 @@ struct PersistentTraceKernel {
     LaunchRecord* rec = nullptr;
     template <class W, class Tracer>
     RL_HD void run(W& w, const Tracer& tracer) const {
+        if (!warpHasLanes(w)) return;  // a block's tail warp: its batches would go unreported
         for (;;) {
             const uint32_t base = w.fetchAdd(f.counters + kRayHead, kWarpSize);  // the warp's batch
             if (base >= count) break;
@@ -387,6 +388,8 @@ struct SingleKernel {
             path[l] = act[l] ? w.index(l) : kNoPath;
             if (act[l]) st[l] = generatePath(f, path[l]);  // NaivePTsk (a)
         }
+        // A block's tail warp has no lane to take paths with, so it could never see the queue exhausted.
+        if (!warpHasLanes(w)) return;
         bool exhausted = !regen;
         for (uint32_t step = 0;; ++step) {
             LaunchRecord* r = rec + (step < kMaxSteps ? step : kMaxSteps - 1);

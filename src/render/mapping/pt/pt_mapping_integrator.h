@@ -21,7 +21,7 @@ class PtMappingIntegrator : public Integrator {
                         const MappingConfig& mapping, uint32_t iterations)
         : tracer_(tracer),
           pixels_(uint64_t(view.camera.width) * uint64_t(view.camera.height)),
-          cfg_(resolvePtMapping(mapping, pixels_)),
+          cfg_(resolvePtMapping(mapping, pixels_, defaultPool(backend_, mapping.id))),
           target_(uint64_t(iterations) * pixels_) {
         backend_.allocPtFilm(pixels_);
         runner_ = std::make_unique<PtMappingRunner<B>>(backend_, cfg_);
@@ -58,6 +58,20 @@ class PtMappingIntegrator : public Integrator {
         collectMappingStats(runner_->kernelNames(), runner_->launches(), backend_.records(), ms);
     }
 
+    // The pool without --pool-size: the lanes of the mapping's pool kernel that the device holds at once.
+    static uint32_t defaultPool(const B& b, Mapping id) {
+        switch (id) {
+            case Mapping::RegenerationSk:
+                return b.template residentLanes<SingleKernel>(kDefaultPoolSize);
+            case Mapping::RegenerationMk:
+                return b.template residentLanes<ExtendKernel>(kDefaultPoolSize);
+            case Mapping::StreamingMk:
+                return b.template residentLanes<StreamExtendKernel>(kDefaultPoolSize);
+            default:
+                return kDefaultPoolSize;  // the naive mappings launch a lane per path
+        }
+    }
+
     // One untimed frame, then everything it counted is forgotten (a GPU loads its modules lazily).
     void warmUp() {
         Film scratch(int(pixels_), 1);
@@ -74,9 +88,9 @@ class PtMappingIntegrator : public Integrator {
  private:
     Tracer tracer_;
     uint64_t pixels_;
+    B backend_;  // before cfg_: the default pool is the back end's
     MappingConfig cfg_;
     uint64_t target_;
-    B backend_;
     std::unique_ptr<PtMappingRunner<B>> runner_;
     PtFrame f_;
 };

@@ -53,7 +53,10 @@ class PtMappingRunner : public LaunchLog<B> {
                 if (streaming)
                     slotsB_ = PathSlots{
                         {b.allocWords(size_t(pool) * PathSlots::kWords, "path state (threadsOut)", kNoPath), pool}};
-                if (k == 4) hits_ = HitSlots{{b.allocWords(size_t(pool) * HitSlots::kWords, "hits", 0), pool}};
+                if (k == 4) {
+                    hits_ = HitSlots{{b.allocWords(size_t(pool) * HitSlots::kWords, "hits", 0), pool}};
+                    traceLanes_ = b.template residentLanes<PersistentTraceKernel>(kPersistentTraceLanes);
+                }
                 if (k > 1)
                     shadow_ =
                         ShadowSlots{{b.allocWords(size_t(pool) * ShadowSlots::kWords, "shadow rays", kNoPath), pool}};
@@ -149,7 +152,7 @@ class PtMappingRunner : public LaunchLog<B> {
                     if (k == 4) {  // the ray cast as a kernel of its own, persistent threads
                         this->b_.write(counters_ + kRayHead, 0);
                         this->launch(1, PersistentTraceKernel{f, in, hits_, liveIn, this->rec(1, step)},
-                                     std::min(liveIn, kPersistentTraceLanes), tracer);
+                                     std::min(liveIn, traceLanes_), tracer);
                         e.hits = hits_;
                         id = 2;
                     }
@@ -184,6 +187,7 @@ class PtMappingRunner : public LaunchLog<B> {
     MappingConfig cfg_;
     Mapping kind_;
     uint32_t kernels_ = 3;
+    uint32_t traceLanes_ = kPersistentTraceLanes;  // the persistent ray cast's launch (streaming-mk, 4 kernels)
     std::vector<std::string> names_;
     PathSlots slotsA_{}, slotsB_{};
     ShadowSlots shadow_{};
