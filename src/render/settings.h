@@ -3,6 +3,7 @@
 // every algorithm, mapping and device.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -31,6 +32,9 @@ struct RenderSettings {
     uint32_t iterations = 0;  // paths per pixel; 0: run until timeLimit
     double timeLimit = 0.0;   // seconds; 0: run until `iterations`
     const Image* reference = nullptr;
+    // Set (by a signal handler, another thread) to end the render after the current iteration: the driver
+    // returns what it has, with RenderStats::interrupted.
+    const std::atomic<bool>* stop = nullptr;
     // Bidirectional and photon-mapping algorithms (docs/bidirectional.md).
     float radius = 0.003f;  // initial merge radius, a fraction of the scene's bounding-sphere radius
     float alpha = 0.75f;    // Knaus-Zwicker radius reduction: r_i = r_0 / (i + 1)^((1 - alpha) / 2)
@@ -68,6 +72,7 @@ struct ConvergencePoint {
 
 struct RenderStats {
     uint32_t iterations = 0;      // iterations run (frames of a PT mapping)
+    bool interrupted = false;     // ended early by RenderSettings::stop
     double seconds = 0.0;         // rendering time, without preparation and the RMSE evaluations
     double prepareSeconds = 0.0;  // ray caster build, upload, preparation passes
     uint64_t rays = 0, shadowRays = 0;

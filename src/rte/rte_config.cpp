@@ -1,9 +1,12 @@
 // RteConfig from and to JSON (nlohmann-json); keys are the field names.
 #include "rte/rte_config.h"
 
+#include <cmath>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
+#include <type_traits>
 
 namespace rl {
 namespace {
@@ -38,12 +41,33 @@ json configJson(const RteConfig& c) {
             {"watchdogCycles", c.watchdogCycles}};
 }
 
+// nlohmann's get<uint32_t>() wraps -2147483648 to 2 GiB: integers are range-checked against T first, and a
+// fraction where an integer belongs is an error too.
 template <class T>
 void read(const json& j, const char* key, T& out, const std::string& where) {
+    const std::string at = where + ": key \"" + key + "\": ";
     try {
-        out = j.at(key).get<T>();
+        const json& v = j.at(key);
+        if constexpr (std::is_same_v<T, bool>) {
+            out = v.get<bool>();
+        } else if constexpr (std::is_integral_v<T>) {
+            if (!v.is_number_integer()) throw std::invalid_argument(at + "expected an integer, got " + v.dump());
+            const bool negative = v.is_number_integer() && !v.is_number_unsigned() && v.get<int64_t>() < 0;
+            if (negative ? v.get<int64_t>() < int64_t(std::numeric_limits<T>::min())
+                         : v.get<uint64_t>() > uint64_t(std::numeric_limits<T>::max()))
+                throw std::invalid_argument(at + v.dump() + " is out of range [" +
+                                            std::to_string(std::numeric_limits<T>::min()) + ", " +
+                                            std::to_string(std::numeric_limits<T>::max()) + "]");
+            out = v.get<T>();
+        } else if constexpr (std::is_floating_point_v<T>) {
+            if (!v.is_number()) throw std::invalid_argument(at + "expected a number, got " + v.dump());
+            out = v.get<T>();
+            if (!std::isfinite(out)) throw std::invalid_argument(at + "must be finite");
+        } else {
+            out = v.get<T>();
+        }
     } catch (const json::exception& e) {
-        throw std::invalid_argument(where + ": key \"" + key + "\": " + e.what());
+        throw std::invalid_argument(at + e.what());
     }
 }
 

@@ -2,9 +2,29 @@
 // (0, 0) the top-left corner of the image, pixel (i, j) covers [i, i+1) x [j, j+1).
 #pragma once
 
+#include <cstdint>
+#include <string>
+
 #include "core/vec.h"
 
 namespace rl {
+
+// The largest image raylab renders: 2^26 pixels (8192 x 8192) and at most 65536 on a side. A render holds a
+// double RGB film and float images, about 40 bytes a pixel (2.5 GiB at the limit); larger requests are refused
+// where they enter (--size, a scene's film) before anything is allocated.
+constexpr uint64_t kMaxImagePixels = uint64_t(1) << 26;
+constexpr int64_t kMaxImageSide = 65536;
+// Empty if w x h may be rendered, else why not.
+inline std::string imageSizeProblem(int64_t w, int64_t h) {
+    if (w < 1 || h < 1 || w > kMaxImageSide || h > kMaxImageSide)
+        return std::to_string(w) + " x " + std::to_string(h) + ": each side must be in [1, " +
+               std::to_string(kMaxImageSide) + "]";
+    if (uint64_t(w) * uint64_t(h) > kMaxImagePixels)
+        return std::to_string(w) + " x " + std::to_string(h) + " = " + std::to_string(uint64_t(w) * uint64_t(h)) +
+               " pixels, more than the " + std::to_string(kMaxImagePixels) +
+               " (8192 x 8192) a render may have (about 40 bytes each)";
+    return {};
+}
 
 struct Camera {
     Vec3 position{0.f};

@@ -3,6 +3,9 @@
 // the same code runs on the GPU).
 #pragma once
 
+#include <cmath>
+#include <string>
+
 #include "core/vec.h"
 
 namespace rl {
@@ -34,5 +37,33 @@ struct Material {
     float eta = 1.5f;                    // interior IOR / exterior IOR
     Vec3 condEta{0.2f}, condK{3.f};      // conductor complex index of refraction
 };
+
+// Empty if every parameter of m lies in its domain, else which does not: reflectances, transmittance and the
+// conductor's complex IOR finite and >= 0, the Phong exponent and the roughnesses finite and >= 0, the
+// dielectric IOR ratio finite and > 0. Every loader's materials pass through it (Scene::finalize; the Mitsuba
+// loader also at the BSDF's line), so a negative or NaN parameter is an error, not a negative pixel.
+inline std::string materialProblem(const Material& m) {
+    auto colour = [](const Vec3& c, const char* what) -> std::string {
+        for (int i = 0; i < 3; ++i)
+            if (!std::isfinite(c[i]) || c[i] < 0.f)
+                return std::string(what) + " (" + std::to_string(c.x) + ", " + std::to_string(c.y) + ", " +
+                       std::to_string(c.z) + ") must be finite and >= 0";
+        return {};
+    };
+    for (const std::string& p :
+         {colour(m.diffuse, "diffuse reflectance"), colour(m.specular, "specular reflectance"),
+          colour(m.transmittance, "transmittance"), colour(m.condEta, "conductor eta"), colour(m.condK, "conductor k")})
+        if (!p.empty()) return p;
+    auto scalar = [](float v, const char* what, bool positive) -> std::string {
+        if (std::isfinite(v) && (positive ? v > 0.f : v >= 0.f)) return {};
+        return std::string(what) + " " + std::to_string(v) +
+               (positive ? " must be finite and > 0" : " must be finite and >= 0");
+    };
+    for (const std::string& p :
+         {scalar(m.exponent, "Phong exponent", false), scalar(m.alphaU, "roughness alpha_u", false),
+          scalar(m.alphaV, "roughness alpha_v", false), scalar(m.eta, "index of refraction", true)})
+        if (!p.empty()) return p;
+    return {};
+}
 
 }  // namespace rl

@@ -37,6 +37,8 @@ class Document {
 
     // Reads and parses the file; returns its <scene> root.
     Node open();
+    // Throws (file:line) when elements nest deeper than the recursive walks may go.
+    void checkNesting(Node root) const;
     // Adds the file's <default> parameters (the caller's defines win), substitutes $name in the
     // attributes and indexes the ids.
     void prepare(Node root);

@@ -48,7 +48,11 @@ void Loader::load() {
 // ---- integrator, sensor
 std::optional<int> Loader::findMaxDepth(Node n) const {
     for (Node c : n.children("integer"))
-        if (std::string(c.attribute("name").value()) == "max_depth") return getInt(n, "max_depth", -1);
+        if (std::string(c.attribute("name").value()) == "max_depth") {
+            const int d = getInt(n, "max_depth", -1);
+            if (d != -1 && (d < 1 || d > (1 << 20))) fail(c, "max_depth must be -1 (unbounded) or in [1, 1048576]");
+            return d;
+        }
     for (Node c : n.children("integrator"))
         if (auto d = findMaxDepth(c)) return d;
     return std::nullopt;
@@ -77,7 +81,8 @@ void Loader::parseSensor(Node n) {
     Node film = n.child("film");
     cam.width = film ? getInt(film, "width", 768) : 768;
     cam.height = film ? getInt(film, "height", 576) : 576;
-    if (cam.width <= 0 || cam.height <= 0) fail(film, "film width and height must be positive");
+    if (const std::string problem = imageSizeProblem(cam.width, cam.height); !problem.empty())
+        fail(film, "film " + problem);
     Mat4 m = getTransform(n);
     // Mitsuba camera space: looks along +z, +y up, +x to the image's LEFT.
     Vec3 f = column(m, 2), up = column(m, 1), right = -column(m, 0);

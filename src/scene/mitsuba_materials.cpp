@@ -201,6 +201,7 @@ uint32_t Loader::materialFor(Node n) {
     auto it = materials_.find(n.internal_object());
     if (it != materials_.end()) return it->second;
     Material m = parseBsdf(n);
+    if (const std::string problem = materialProblem(m); !problem.empty()) fail(n, problem);
     std::string name = n.attribute("id").value();
     if (name.empty()) name = std::string(n.attribute("type").value()) + "@" + std::to_string(lineAt(n.offset_debug()));
     return materials_[n.internal_object()] = scene_.addMaterial(m, name);

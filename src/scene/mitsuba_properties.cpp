@@ -34,7 +34,22 @@ Node Document::open() {
     if (!r) throw SceneError(path_ + ":" + std::to_string(lineAt(r.offset)) + ": XML error: " + r.description());
     Node root = doc_.child("scene");
     if (!root) throw SceneError(path_ + ": no <scene> root element");
+    checkNesting(root);
     return root;
+}
+
+// The loader walks elements recursively ($name substitution, ids, nested BSDFs and shapes), so a nesting deep
+// enough to exhaust the stack is refused first, by an iterative walk. Real scenes nest about ten levels.
+void Document::checkNesting(Node root) const {
+    constexpr int kMaxDepth = 100;
+    std::vector<std::pair<Node, int>> stack{{root, 1}};
+    while (!stack.empty()) {
+        auto [n, depth] = stack.back();
+        stack.pop_back();
+        if (depth > kMaxDepth) fail(n, "elements nested more than " + std::to_string(kMaxDepth) + " levels deep");
+        for (Node c : n.children())
+            if (c.type() == pugi::node_element) stack.push_back({c, depth + 1});
+    }
 }
 
 void Document::prepare(Node root) {
@@ -52,9 +67,16 @@ int Document::lineAt(ptrdiff_t offset) const {
            1;
 }
 
-void Document::fail(Node n, const std::string& msg) const { throw SceneError(where(n) + ": " + msg); }
+// Messages quote attribute values, which may be megabytes long: they are clipped, not echoed whole.
+static std::string clipped(const std::string& msg) {
+    constexpr size_t kMax = 400;
+    if (msg.size() <= kMax) return msg;
+    return msg.substr(0, kMax) + "... (" + std::to_string(msg.size() - kMax) + " more characters)";
+}
 
-void Document::warnAt(Node n, const std::string& msg) const { rl::warn(where(n) + ": " + msg); }
+void Document::fail(Node n, const std::string& msg) const { throw SceneError(where(n) + ": " + clipped(msg)); }
+
+void Document::warnAt(Node n, const std::string& msg) const { rl::warn(where(n) + ": " + clipped(msg)); }
 
 std::string Document::typeOf(Node n) {
     std::string t = n.attribute("type").value();

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <set>
 #include <sstream>
@@ -83,10 +84,17 @@ class ObjValidator {
         return n;
     }
 
+    // tinyobjloader's ear-clipping triangulation takes time quadratic in a face's vertex count (a face of
+    // 200,000 vertices ran for minutes): faces beyond kMaxFaceVertices are refused with their line.
+    static constexpr int kMaxFaceVertices = 4096;
+
     void checkFace(const char* p, const char* e) {
-        while (true) {
+        for (int vertices = 0;; ++vertices) {
             skipBlank(p, e);
             if (p >= e) break;
+            if (vertices == kMaxFaceVertices)
+                fail(line_, "face with more than " + std::to_string(kMaxFaceVertices) +
+                                " vertices (raylab triangulates faces of at most that many)");
             for (int kind = 0; kind < 3 && p < e && *p != ' ' && *p != '\t' && *p != '\r'; ++kind) {
                 if (*p == '/') {  // empty component, as in 1//3
                     ++p;
@@ -136,6 +144,31 @@ class ObjValidator {
     std::vector<std::string> mtllibs_;
 };
 
+// tinyobjloader reads "nan" or "abc" in an MTL as 0: the numeric statements of each MTL the OBJ names are
+// checked first, with their line (a missing MTL is tinyobjloader's warning, not an error).
+void checkMtl(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return;
+    static const char* const kNumeric[] = {"Ka", "Kd", "Ks", "Ke", "Kt", "Tf", "Ns", "Ni", "d", "Tr", "Pr", "Pm"};
+    int lineNo = 0;
+    for (std::string line; std::getline(in, line);) {
+        ++lineNo;
+        if (const size_t hash = line.find('#'); hash != std::string::npos) line.resize(hash);  // a comment
+        std::istringstream ls(line);
+        std::string kw;
+        if (!(ls >> kw) || std::find(std::begin(kNumeric), std::end(kNumeric), kw) == std::end(kNumeric)) continue;
+        for (std::string word; ls >> word;) {
+            if (word == "spectral" || word == "xyz") break;  // other forms: tinyobjloader's business
+            double v = 0.0;
+            const char* b = word.data() + (word[0] == '+' ? 1 : 0);
+            const auto r = std::from_chars(b, word.data() + word.size(), v);
+            if (r.ec != std::errc() || r.ptr != word.data() + word.size() || !std::isfinite(v))
+                throw SceneError(path + ":" + std::to_string(lineNo) + ": " + kw + ": '" + word.substr(0, 40) +
+                                 "' is not a finite number");
+        }
+    }
+}
+
 struct ParsedObj {
     tinyobj::attrib_t attrib;
     std::vector<tinyobj::shape_t> shapes;
@@ -176,6 +209,8 @@ ParsedObj parseObj(const std::string& path, bool withMaterials) {
     obj.mtllibs = ObjValidator(text, path).run();
     obj.dir = fs::path(path).parent_path().string();
     if (obj.dir.empty()) obj.dir = ".";
+    if (withMaterials)
+        for (const std::string& lib : obj.mtllibs) checkMtl((fs::path(obj.dir) / lib).string());
     std::istringstream in(std::move(text));
     tinyobj::MaterialFileReader reader(obj.dir);
     std::string warn, err;

@@ -261,7 +261,22 @@ class PlyParser {
         return -1;
     }
 
+    // A header may declare any count: before anything is allocated for element e, its entries must fit the
+    // bytes left in the file (binary: the sizes of its scalars and list counts; ASCII: at least "0 " per scalar).
+    void checkDeclaredCount(const Element& e) {
+        size_t minBytes = 0;
+        for (const Property& p : e.props)
+            minBytes += format_ == Format::Ascii ? 2 : typeSize(p.list ? p.countType : p.type);
+        const size_t left = data_.size() - std::min(pos_, data_.size());
+        if (minBytes && e.count > left / minBytes)
+            fail("element '" + e.name + "' declares " + std::to_string(e.count) + " entries of at least " +
+                 std::to_string(minBytes) + " bytes, but only " + std::to_string(left) +
+                 " bytes follow: a truncated file or a wrong header");
+    }
+
     void readVertices(const Element& e, Mesh& mesh) {
+        checkDeclaredCount(e);
+        if (e.count > size_t(0xffffffffu)) fail("more vertices than 32-bit indices address");
         sawVertex_ = true;
         numVertices_ = e.count;
         int px = find(e, {"x"}), py = find(e, {"y"}), pz = find(e, {"z"});
@@ -303,6 +318,7 @@ class PlyParser {
             if (e.props[i].list && (e.props[i].name == "vertex_indices" || e.props[i].name == "vertex_index"))
                 list = int(i);
         if (list < 0) fail("face element lacks a vertex_indices list");
+        checkDeclaredCount(e);
         std::vector<uint32_t> face;
         mesh.indices.reserve(e.count * 3);
         for (size_t i = 0; i < e.count; ++i) {

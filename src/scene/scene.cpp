@@ -32,6 +32,10 @@ uint32_t Scene::addTexture(Texture t) {
 void Scene::finalize() {
     if (finalized_) throw SceneError("scene '" + name + "': finalize() called twice");
     if (materials.empty()) addMaterial(Material{}, "default");
+    for (size_t i = 0; i < materials.size(); ++i)
+        if (const std::string problem = materialProblem(materials[i]); !problem.empty())
+            throw SceneError("material '" + (i < materialNames.size() ? materialNames[i] : std::to_string(i)) +
+                             "': " + problem);
 
     // A scene with no instances but meshes places each mesh once.
     if (instances.empty())

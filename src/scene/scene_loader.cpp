@@ -116,7 +116,13 @@ Scene loadScene(const std::string& spec, const LoadOptions& options) {
     }
     addDefaultLights(scene, options.envRadiance, options.sun);
     if (options.beforeFinalize) options.beforeFinalize(scene);
-    scene.finalize();
+    try {
+        scene.finalize();
+    } catch (const SceneError& e) {  // finalize's checks know the mesh or material, not the file
+        const std::string what = e.what();
+        if (what.rfind(spec, 0) == 0) throw;
+        throw SceneError(spec + ": " + what);
+    }
     return scene;
 }
 

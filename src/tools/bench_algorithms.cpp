@@ -14,6 +14,7 @@
 #include "core/log.h"
 #include "render/driver/driver.h"
 #include "scene/scene_loader.h"
+#include "tools/cli_checks.h"
 #include "tools/commands.h"
 
 namespace rl {
@@ -169,8 +170,8 @@ void addAlgorithmBenchCommand(CLI::App* bench) {
     c->add_option("--scenes", args.scenes, "Scenes");
     c->add_option("--algos", args.algorithms, "Algorithms");
     c->add_option("--size", args.size, "Square image size");
-    c->add_option("--threads", args.threads, "Threads");
-    c->add_option("--seconds", args.seconds, "Seconds per algorithm and scene");
+    c->add_option("--threads", args.threads, "Threads (0: all cores)")->check(threadCount());
+    c->add_option("--seconds", args.seconds, "Seconds per algorithm and scene")->check(finiteIn(0, 1e6, true));
     c->add_option("--ref-seconds", args.refSeconds, "Seconds of the reference render (cached)");
     c->add_option("--ref-algo", args.refAlgorithm, "Algorithm of the reference");
     c->add_option("--ref-dir", args.refDir, "Folder of cached references");

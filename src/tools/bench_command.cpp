@@ -17,6 +17,7 @@
 #include "core/parallel.h"
 #include "render/settings.h"
 #include "scene/scene.h"
+#include "tools/cli_checks.h"
 #include "tools/commands.h"
 
 namespace rl {
@@ -169,8 +170,9 @@ void runRaycastBench(const BenchArgs& a) {
 }  // namespace
 
 void addBenchRunOptions(CLI::App* cmd, int& threads, int& repeats, std::string& json) {
-    cmd->add_option("--threads", threads, "Threads (0: all cores)");
-    cmd->add_option("--repeats", repeats, "Timed repetitions per figure; the median is reported");
+    cmd->add_option("--threads", threads, "Threads (0: all cores)")->check(threadCount());
+    cmd->add_option("--repeats", repeats, "Timed repetitions per figure; the median is reported")
+        ->check(integerIn(1, 1000));
     cmd->add_option("--json", json, "Write the results as JSON");
 }
 

@@ -14,6 +14,7 @@
 #include "core/log.h"
 #include "render/driver/driver.h"
 #include "scene/scene.h"
+#include "tools/cli_checks.h"
 #include "tools/commands.h"
 
 namespace rl {
@@ -273,7 +274,7 @@ void addMappingBenchCommand(CLI::App* bench) {
     CLI::App* c = bench->add_subcommand("mappings", "Rays/s of every wide-SIMD mapping relative to a baseline");
     c->add_option("scene", args.scene.spec, "Scene file or built-in name")->required();
     c->add_option("--algo", args.algorithm, "Mappings compared: pt, bpt (with lvc-bpt), pm (ppm, sppm, pbpm) or vcm");
-    c->add_option("--seconds", args.seconds, "Seconds per render");
+    c->add_option("--seconds", args.seconds, "Seconds per render")->check(finiteIn(0, 1e6, true));
     addBenchRunOptions(c, args.threads, args.repeats, args.json);
     c->add_option("--paths-per-frame", args.pathsPerFrame,
                   "Frame sizes (paths; bpt / pm / vcm: image sizes, a frame being one iteration)")

@@ -20,6 +20,7 @@
 #include "render/shading/bsdf.h"
 #include "render/shading/interaction.h"
 #include "scene/scene_loader.h"
+#include "tools/cli_checks.h"
 #include "tools/commands.h"
 #include "tools/vpl_stats_json.h"
 
@@ -177,7 +178,7 @@ void addVplBenchCommand(CLI::App* bench) {
     c->add_option("--size", args.size, "Image size WxH");
     c->add_option("--seconds", args.seconds, "Seconds per method and scene");
     c->add_option("--ref-seconds", args.refSeconds, "Seconds of the pt reference (cached in --ref-dir)");
-    c->add_option("--threads", args.threads, "Threads (0: all cores)");
+    c->add_option("--threads", args.threads, "Threads (0: all cores)")->check(threadCount());
     c->add_option("--ref-dir", args.refDir, "Folder of cached references");
     c->add_option("--out", args.outDir, "Folder of the methods' images");
     c->add_option("--json", args.json, "Write the results as JSON");

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,12 @@ struct VplOptions {
     std::string clamp, localClamp, visibility;  // empty: VplParams' defaults
 };
 void addVplOptions(CLI::App* cmd, VplOptions& options);
+// A render ended by SIGINT / SIGTERM after writing its partial result (exit code 130).
+struct RenderInterrupted : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+// The --help group of those options (a render refuses them for the other algorithms).
+constexpr const char* kVplOptionsGroup = "Many-light methods (gll, mrcs, vsl, vpl, vpl-kk; docs/vpl.md)";
 // The parameters of these options; throws std::invalid_argument naming the option.
 VplParams vplParamsOf(const VplOptions& options);
 

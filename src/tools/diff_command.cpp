@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
+#include <string>
 
 #include "core/image.h"
 #include "core/image_stats.h"
@@ -24,6 +26,10 @@ void addDiffCommand(CLI::App& app) {
                     double(countDifferingBeyondRounding(a, b)) / double(std::max<size_t>(a.rgb.size() / 3, 1)));
         if (d.nonFinite) std::printf("  non_finite %ld", d.nonFinite);
         std::printf("\n");
+        // Figures over the finite values alone would look like agreement: not-finite values are an error.
+        if (d.nonFinite)
+            throw std::runtime_error("diff: " + std::to_string(d.nonFinite) +
+                                     " values are not finite (NaN or Inf); the figures above exclude them");
     });
 }
 

@@ -24,13 +24,20 @@ int main(int argc, char** argv) {
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-        return app.exit(e);
+        // --help and --version are "errors" with exit code 0; a real parse error gets raylab's prefix and exit
+        // code 1, as every other bad option does.
+        if (e.get_exit_code() == 0) return app.exit(e);
+        std::fprintf(stderr, "raylab: error: %s (see --help)\n", e.what());
+        return 1;
     } catch (const rl::SceneError& e) {
         std::fprintf(stderr, "raylab: error: %s\n", e.what());
         return 2;
     } catch (const rl::ImageError& e) {
         std::fprintf(stderr, "raylab: error: %s\n", e.what());
         return 2;
+    } catch (const rl::RenderInterrupted& e) {
+        std::fprintf(stderr, "raylab: %s\n", e.what());
+        return 130;
     } catch (const rl::DeviceUnavailable& e) {
         std::fprintf(stderr, "raylab: error: %s\n", e.what());
         return 3;

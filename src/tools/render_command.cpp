@@ -1,7 +1,9 @@
 // `raylab render SCENE ...`: progressive rendering with optional time-to-quality log and statistics.
 #include <unistd.h>
 
+#include <atomic>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -11,6 +13,7 @@
 #include "render/driver/driver.h"
 #include "render/mapping/mapping_json.h"
 #include "scene/scene.h"
+#include "tools/cli_checks.h"
 #include "tools/commands.h"
 #include "tools/vpl_stats_json.h"
 
@@ -55,6 +58,7 @@ void writeStats(const std::string& path, const RenderOptions& o, const RenderSet
     j["width"] = scene.camera.width;
     j["height"] = scene.camera.height;
     j["iterations"] = s.iterations;
+    j["interrupted"] = s.interrupted;  // ended by SIGINT / SIGTERM before its --spp or --time
     j["seconds"] = s.seconds;
     j["closest_hit_rays"] = s.rays;
     j["shadow_rays"] = s.shadowRays;
@@ -129,6 +133,25 @@ RenderSettings settingsOf(const RenderOptions& o) {
     return st;
 }
 
+// Options that do not apply to the chosen algorithm are refused, not silently ignored.
+void refuseInapplicable(const CLI::App* cmd, const RenderSettings& st) {
+    const Algorithm a = algorithmOf(st);
+    const bool merges = a == Algorithm::Ppm || a == Algorithm::Sppm || a == Algorithm::Pbpm || a == Algorithm::Vcm;
+    for (const char* option : {"--radius", "--alpha", "--photon-grid", "--photon-query"})
+        if (cmd->count(option) && !merges)
+            throw std::invalid_argument(std::string(option) +
+                                        " applies to the photon-merging algorithms ppm, sppm, pbpm and vcm, not to "
+                                        "--algo " +
+                                        nameOf(a));
+    if (!info(a).manyLight)
+        for (const CLI::Option* option : cmd->get_options())
+            if (option->get_group() == kVplOptionsGroup && option->count())
+                throw std::invalid_argument(option->get_name() +
+                                            " applies to the many-light methods (gll, mrcs, vsl, "
+                                            "vpl, vpl-kk), not to --algo " +
+                                            nameOf(a));
+}
+
 // An output that cannot be written is an error before the render, not after it.
 void checkWritable(const std::string& path, const char* option) {
     if (path.empty()) return;
@@ -139,8 +162,18 @@ void checkWritable(const std::string& path, const char* option) {
     if (!existed) std::remove(path.c_str());
 }
 
-void runRender(const RenderOptions& o) {
+// SIGINT / SIGTERM end the render after the current iteration, and what was rendered is written; a second
+// signal ends the process at once (the default action, restored by the first).
+std::atomic<bool> gStopRequested{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "set from a signal handler");
+extern "C" void requestStop(int sig) {
+    gStopRequested.store(true);
+    std::signal(sig, SIG_DFL);
+}
+
+void runRender(const CLI::App* cmd, const RenderOptions& o) {
     RenderSettings st = settingsOf(o);  // before loading the scene
+    refuseInapplicable(cmd, st);
     const std::string png = o.png.empty() ? replaceExtension(o.output, ".png") : o.png;
     checkWritable(o.output, "--output");
     checkWritable(png, "--png");
@@ -151,10 +184,19 @@ void runRender(const RenderOptions& o) {
     Image reference;
     if (!o.reference.empty()) {
         reference = loadImage(o.reference);
+        if (reference.width != scene.camera.width || reference.height != scene.camera.height)
+            throw std::invalid_argument("--reference " + o.reference + " is " + std::to_string(reference.width) + "x" +
+                                        std::to_string(reference.height) + ", the render " +
+                                        std::to_string(scene.camera.width) + "x" + std::to_string(scene.camera.height));
         st.reference = &reference;
     }
     bool tty = isatty(2) && !o.quiet;
+    st.stop = &gStopRequested;
+    std::signal(SIGINT, requestStop);
+    std::signal(SIGTERM, requestStop);
     RenderResult r = renderProgressive(scene, st, tty ? ProgressCallback(printProgress) : ProgressCallback());
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
     if (tty) std::fprintf(stderr, "\n");
 
     saveImage(r.image, o.output);
@@ -169,6 +211,9 @@ void runRender(const RenderOptions& o) {
                 (unsigned long long)s.droppedSamples, o.output.c_str());
     if (!s.mapping.empty()) std::printf("%s", formatMappingStats(s.mapping).c_str());
     if (!s.curve.empty()) std::printf("  final RMSE vs reference: %.6g\n", s.curve.back().rmse);
+    if (s.interrupted)
+        throw RenderInterrupted("interrupted: wrote the " + std::to_string(s.iterations) +
+                                " iterations rendered so far to " + o.output);
 }
 
 }  // namespace
@@ -181,32 +226,39 @@ void addRenderCommand(CLI::App& app, RenderOptions& o) {
                     "Algorithm: " + joinNames(algorithmCatalog()) +
                         " (default: the mapping's, else pt; `raylab list` shows the catalog)");
     cmd->add_option("--device", o.device, "Device: " + joinNames(deviceNames()));
-    cmd->add_option("--radius", o.radius, "Initial merge radius, fraction of the scene's bounding-sphere radius");
-    cmd->add_option("--alpha", o.alpha, "Radius reduction alpha (r_i = r_0 / (i+1)^((1-alpha)/2))");
+    cmd->add_option("--radius", o.radius, "Initial merge radius, fraction of the scene's bounding-sphere radius")
+        ->check(finiteIn(0, 10, true));
+    cmd->add_option("--alpha", o.alpha, "Radius reduction alpha (r_i = r_0 / (i+1)^((1-alpha)/2))")
+        ->check(finiteIn(0, 1, true));
     cmd->add_option("--photon-grid", o.photonGrid, "Photon search: " + joinNames(photonGridNames()));
     cmd->add_option("--photon-query", o.photonQuery, "Photon query: " + joinNames(photonQueryNames()));
     cmd->add_option("--mapping", o.mapping,
                     "Wide-SIMD mapping (docs/mappings.md; it implies its --algo): " + mappingNamesOf());
-    cmd->add_option("--kernels", o.kernels, "Kernels per step: " + kernelConfigsText());
-    cmd->add_option("--paths-per-frame", o.pathsPerFrame, "Paths per frame of a mapping (default: one per pixel)");
-    cmd->add_option("--pool-size", o.poolSize, "Persistent lanes / path-state slots of regeneration and streaming");
+    cmd->add_option("--kernels", o.kernels, "Kernels per step: " + kernelConfigsText())->check(integerIn(1, 4));
+    cmd->add_option("--paths-per-frame", o.pathsPerFrame, "Paths per frame of a mapping (default: one per pixel)")
+        ->check(integerIn(1, (1ll << 31) - 1));
+    cmd->add_option("--pool-size", o.poolSize, "Persistent lanes / path-state slots of regeneration and streaming")
+        ->check(integerIn(1, 1ll << 30));
     cmd->add_option("--accel", o.accel, "CPU ray caster: " + joinNames(accelNames()));
     cmd->add_option("--mis", o.mis, "MIS heuristic: " + joinNames(misNames()));
-    cmd->add_option("--spp", o.spp, "Iterations (one path per pixel each)");
-    cmd->add_option("--time", o.seconds, "Render for this many seconds");
-    cmd->add_option("--max-depth", o.maxDepth, "Maximum path segments (camera to first hit is one)");
+    cmd->add_option("--spp", o.spp, "Iterations (one path per pixel each; default 16 without --time)")
+        ->check(integerIn(1, 1ll << 30));
+    cmd->add_option("--time", o.seconds, "Render for this many seconds")->check(finiteIn(0, 1e7, true));
+    cmd->add_option("--max-depth", o.maxDepth,
+                    "Maximum path segments (camera to first hit is one; default: the scene's, else unbounded)")
+        ->check(integerIn(1, 1 << 20));
     cmd->add_option("--seed", o.seed, "Random seed");
-    cmd->add_option("--threads", o.threads, "Worker threads (0: all cores)");
+    cmd->add_option("--threads", o.threads, "Worker threads (0: all cores)")->check(threadCount());
     cmd->add_option("-o,--output", o.output, "Output image (.exr, .pfm, .png)");
     cmd->add_option("--png", o.png, "Also write this PNG (default: the output name with .png)");
-    cmd->add_option("--exposure", o.exposure, "PNG exposure in stops");
+    cmd->add_option("--exposure", o.exposure, "PNG exposure in stops")->check(finiteIn(-64, 64));
     cmd->add_option("--reference", o.reference, "Reference image for the RMSE log");
     cmd->add_option("--log", o.log, "CSV of (seconds, iterations, rmse) at log-spaced times");
     cmd->add_option("--stats", o.stats, "JSON statistics");
     addVplOptions(cmd, o.vpl);
     addSceneOptions(cmd, o.scene);
     cmd->add_flag("-q,--quiet", o.quiet, "No progress line");
-    cmd->callback([&o]() { runRender(o); });
+    cmd->callback([&o, cmd]() { runRender(cmd, o); });
 }
 
 }  // namespace rl

@@ -14,6 +14,7 @@
 #include "rte/rte_report.h"
 #include "rte/rte_simulation.h"
 #include "scene/scene.h"
+#include "tools/cli_checks.h"
 #include "tools/commands.h"
 
 namespace rl {
@@ -166,7 +167,7 @@ void addRteCommand(CLI::App& app) {
     cmd->add_option("--seed", a->seed, "Random seed")->capture_default_str();
     cmd->add_option("--spp", a->spp, "Camera samples per pixel")->capture_default_str();
     cmd->add_option("--max-depth", a->maxDepth, "pt: maximum path segments (0: the scene's, else 1024)");
-    cmd->add_option("--threads", a->threads, "Host threads for validation (0: all)");
+    cmd->add_option("--threads", a->threads, "Host threads for validation (0: all)")->check(threadCount());
     auto over = [&](const char* name, auto& field, const char* help, auto apply) {
         CLI::Option* o = cmd->add_option(name, field, help);
         a->overrides.emplace_back(o, [&field, apply](RteConfig& c) { apply(c, field); });

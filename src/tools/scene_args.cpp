@@ -1,9 +1,11 @@
 // Scene loading shared by the commands: --env / --sun lights and --size.
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
 #include "scene/scene_loader.h"
+#include "tools/cli_checks.h"
 #include "tools/commands.h"
 
 namespace rl {
@@ -17,26 +19,36 @@ Vec3 colour(const std::vector<float>& v, size_t first, const char* option) {
     throw std::invalid_argument(std::string(option) + ": expected 1 or 3 radiance values");
 }
 
+// WxH with both in the range imageSizeProblem allows; digits only, no wrap-around (from_chars into 64 bits).
 void parseSize(const std::string& size, int& width, int& height) {
-    int w = 0, h = 0;
-    char x = 0, extra = 0;
-    if (std::sscanf(size.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w <= 0 || h <= 0 ||
-        w > 65536 || h > 65536)
+    const size_t x = size.find_first_of("xX");
+    int64_t w = 0, h = 0;
+    auto number = [](const std::string& s, int64_t& v) {
+        const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+        return !s.empty() && s[0] != '-' && s[0] != '+' && r.ec == std::errc() && r.ptr == s.data() + s.size();
+    };
+    if (x == std::string::npos || !number(size.substr(0, x), w) || !number(size.substr(x + 1), h))
         throw std::invalid_argument("--size '" + size + "': expected WxH, e.g. 1280x720");
-    width = w;
-    height = h;
+    const std::string problem = imageSizeProblem(w, h);
+    if (!problem.empty()) throw std::invalid_argument("--size " + problem);
+    width = int(w);
+    height = int(h);
 }
 
 }  // namespace
 
 void addSceneOptions(CLI::App* cmd, SceneArgs& a) {
-    cmd->add_option("--size", a.size, "Image size WxH (overrides the scene's)");
-    cmd->add_option("--env", a.env, "Constant environment radiance (1 or 3 values)")->expected(1, 3);
+    cmd->add_option("--size", a.size, "Image size WxH (overrides the scene's; each side <= 65536, <= 8192^2 pixels)");
+    cmd->add_option("--env", a.env, "Constant environment radiance (1 or 3 values)")
+        ->expected(1, 3)
+        ->check(finiteIn(0, 1e30));
     cmd->add_option("--sun", a.sun, "Sun: direction travelled (3 values) and irradiance (1 or 3 values)")
-        ->expected(4, 6);
+        ->expected(4, 6)
+        ->check(finiteIn(-1e30, 1e30));
     cmd->add_option("--lookat", a.lookat, "Camera: position (3), target (3), optionally up (3; default 0 1 0)")
-        ->expected(6, 9);
-    cmd->add_option("--fov", a.fov, "Camera: horizontal field of view in degrees");
+        ->expected(6, 9)
+        ->check(finiteIn(-1e30, 1e30));
+    cmd->add_option("--fov", a.fov, "Camera: horizontal field of view in degrees")->check(finiteIn(0, 179, true));
 }
 
 void loadSceneForCommand(const SceneArgs& args, Scene& scene, bool defaultSunIfUnlit) {
@@ -46,7 +58,9 @@ void loadSceneForCommand(const SceneArgs& args, Scene& scene, bool defaultSunIfU
         if (args.sun.size() < 4) throw std::invalid_argument("--sun: expected DX DY DZ E [E E]");
         Vec3 dir(args.sun[0], args.sun[1], args.sun[2]);
         if (!(length(dir) > 0.f)) throw std::invalid_argument("--sun: the direction must not be zero");
-        options.sun = std::make_pair(dir, colour(args.sun, 3, "--sun"));
+        const Vec3 e = colour(args.sun, 3, "--sun");
+        if (e.x < 0.f || e.y < 0.f || e.z < 0.f) throw std::invalid_argument("--sun: the irradiance must be >= 0");
+        options.sun = std::make_pair(dir, e);
     }
     if (defaultSunIfUnlit)
         options.beforeFinalize = [](Scene& s) {

@@ -29,7 +29,7 @@ float parsePositiveOrInf(const std::string& text, const char* option) {
 
 void addVplOptions(CLI::App* cmd, VplOptions& o) {
     VplParams& p = o.params;
-    const char* g = "Many-light methods (gll, mrcs, vsl, vpl, vpl-kk; docs/vpl.md)";
+    const char* g = kVplOptionsGroup;
     cmd->add_option("--global-lights", p.globalLightPaths,
                     "Light paths traced per iteration; each gives a direct light and VPLs at its bounces")
         ->group(g);

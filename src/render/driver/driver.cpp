@@ -48,6 +48,10 @@ RenderResult renderProgressive(const Scene& scene, const RenderSettings& st, con
     double nextSample = kFirstRmseSample, rendering = 0.0;
     for (uint32_t it = 0;; ++it) {
         if (targetPaths ? film.paths >= targetPaths : rendering >= st.timeLimit) break;
+        if (st.stop && st.stop->load() && it > 0) {  // at least one iteration: an image to keep
+            stats.interrupted = true;
+            break;
+        }
         t0 = Clock::now();
         integrator->iterate(it, film, stats);
         rendering += since(t0);

@@ -1,0 +1,9 @@
+<scene version="3.0.0">
+<sensor type="perspective">
+<film type="hdrfilm">
+<integer name="width" value="100000000"/>
+<integer name="height" value="1"/>
+</film>
+</sensor>
+<shape type="rectangle"><bsdf type="diffuse"/></shape>
+</scene>

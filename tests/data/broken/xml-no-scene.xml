@@ -1,0 +1,1 @@
+<notascene version="3.0.0"/>
