@@ -17,6 +17,16 @@ option(RAYLAB_WERROR "Treat compiler warnings as errors (make demo / make test, 
 option(RAYLAB_EMBREE "Link Embree 3 as the default CPU ray caster" ON)
 # Synchronize after every CUDA kernel, so that a fault is reported naming its kernel (the GPU bundle's build).
 option(RAYLAB_CUDA_SYNC_CHECK "Check every CUDA kernel for faults right after it runs (slower)" OFF)
+# RAYLAB_SANITIZE: "address,undefined" or "thread" (a separate build folder; docs/hardening.md). Compiles and links
+# every target with -fsanitize=<value> -fno-omit-frame-pointer, so the test suite runs under ASan+UBSan or TSan.
+set(RAYLAB_SANITIZE "" CACHE STRING "Sanitizers for every target: address,undefined or thread (empty: none)")
+if(RAYLAB_SANITIZE)
+  # C++ only: nvcc takes no -fsanitize (the CUDA back end stays uninstrumented).
+  add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:-fsanitize=${RAYLAB_SANITIZE};-fno-omit-frame-pointer>")
+  add_link_options("$<$<LINK_LANGUAGE:CXX>:-fsanitize=${RAYLAB_SANITIZE}>")
+endif()
+# RAYLAB_FUZZ: the libFuzzer targets of fuzz/ (clang only, its own build folder; scripts/fuzz configures one).
+option(RAYLAB_FUZZ "Build the libFuzzer targets in fuzz/ (CC=clang CXX=clang++)" OFF)
 if(NOT RAYLAB_EMBREE AND RAYLAB_TESTS)
   message(STATUS "raylab: RAYLAB_EMBREE=OFF: the test suite (which checks against Embree) is not built")
   set(RAYLAB_TESTS OFF)
@@ -156,6 +166,10 @@ configure_package_config_file(cmake/raylabConfig.cmake.in ${CMAKE_BINARY_DIR}/ra
 write_basic_package_version_file(${CMAKE_BINARY_DIR}/raylabConfigVersion.cmake COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_BINARY_DIR}/raylabConfig.cmake ${CMAKE_BINARY_DIR}/raylabConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/raylab)
+
+if(RAYLAB_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 if(RAYLAB_TESTS)
   enable_testing()

@@ -296,6 +296,12 @@ Image loadHdr(const std::string& path) {
         loadFail(path, "unsupported HDR orientation '" + s + "' (only -Y/+Y H +X W)");
     if (w <= 0 || h <= 0 || int64_t(w) * h > (int64_t(1) << 30)) loadFail(path, "invalid HDR size");
     const bool bottomUp = ya[0] == '+';
+    // Allocate from the file, not from the header (found by fuzz_image_hdr: 32768 x 32768 over no data asked
+    // for 12 GiB): a scanline takes at least 4 bytes a pixel flat, or 4 + 2 per run of <= 127 per channel RLE.
+    const uint64_t minScanline = std::min<uint64_t>(4ull * uint64_t(w), 4 + 8 * ((uint64_t(w) + 126) / 127));
+    if (uint64_t(bytes.size() - pos) < minScanline * uint64_t(h))
+        loadFail(path, "truncated HDR data (" + std::to_string(bytes.size() - pos) + " bytes for " + std::to_string(w) +
+                           " x " + std::to_string(h) + " pixels)");
 
     Image image(w, h);
     std::vector<unsigned char> scan(size_t(w) * 4);

@@ -11,6 +11,7 @@
 #include <map>
 #include <optional>
 #include <pugixml.hpp>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -144,6 +145,7 @@ class Loader : private Document {
     Scene& scene_;
     std::map<void*, uint32_t> materials_;
     std::map<void*, ShapeGroup> groups_;
+    std::set<void*> groupsBeingBuilt_;  // an instance of one of these inside it is a cycle
     std::map<std::string, uint32_t> meshes_;
     std::map<std::string, int32_t> texturesByFile_;
     int defaultMaterial_ = -1;

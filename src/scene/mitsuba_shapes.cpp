@@ -125,10 +125,13 @@ void Loader::parseShape(Node n, ShapeSink sink) {
     std::string type = n.attribute("type").value();
     if (type == "shapegroup") {
         if (groups_.count(n.internal_object())) return;  // already built for an earlier instance
-        ShapeGroup& g = groups_[n.internal_object()];
+        groupsBeingBuilt_.insert(n.internal_object());
+        ShapeGroup g;  // filled apart from groups_, so that nothing appends to what is being read
         for (Node c : n.children())
             if (c.type() == pugi::node_element && std::string(resolve(c).name()) == "shape")
                 parseShape(resolve(c), ShapeSink{&g.instances, &g.spheres});
+        groupsBeingBuilt_.erase(n.internal_object());
+        groups_[n.internal_object()] = std::move(g);
         return;
     }
     Mat4 toWorld = getTransform(n);
@@ -137,6 +140,10 @@ void Loader::parseShape(Node n, ShapeSink sink) {
         Node target = ref ? resolve(ref) : Node();
         if (!target || std::string(target.attribute("type").value()) != "shapegroup")
             fail(n, "instance needs a <ref> to a shapegroup");
+        // Found by fuzz_mitsuba: a group holding an instance of itself grew without end.
+        if (groupsBeingBuilt_.count(target.internal_object()))
+            fail(n, "shapegroup '" + std::string(target.attribute("id").value()) +
+                        "' contains an instance of itself (directly or through another group)");
         parseShape(target, sink);  // builds the group once, even when it is defined later
         const ShapeGroup& g = groups_[target.internal_object()];
         for (MeshInstance inst : g.instances) {

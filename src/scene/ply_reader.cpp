@@ -241,6 +241,8 @@ class PlyParser {
     }
 
     void skipElement(const Element& e) {
+        if (e.props.empty()) return;  // entries without properties take no bytes (found by fuzz_ply: a huge count hung)
+        checkDeclaredCount(e);
         for (size_t i = 0; i < e.count; ++i)
             for (const Property& p : e.props) {
                 size_t n = p.list ? readCount(p) : 1;

@@ -171,6 +171,13 @@ case("obj-garbage-kd.mtl", "newmtl m\nKd 0.5 abc 0.5\n", "")
 cases.pop()
 case("obj-garbage-kd.obj", "mtllib obj-garbage-kd.mtl\n" + TRI + "usemtl m\nf 1 2 3\n", "obj-garbage-kd.mtl:2: Kd")
 
+# ---- found by the fuzzers (scripts/fuzz; the inputs also under tests/data/fuzz)
+case("fuzz-ply-empty-element-huge-count.ply", "ply\nformat ascii 1.0\nelement a 999999999999999999\nend_header\n",
+     "no 'vertex' element")
+case("fuzz-xml-shapegroup-instances-itself.xml", '<scene><shape type="shapegroup" id="g"><shape type="cube"/>'
+     '<shape type="instance"><ref id="g"/></shape></shape></scene>\n', "contains an instance of itself", 1)
+case("fuzz-image-hdr-huge-size-no-data.hdr", "#?RADIANCE\n\n-Y 32768 +X 32768\n", "truncated HDR data", cmd=REF)
+
 with open(os.path.join(HERE, "cases.json"), "w") as f:
     json.dump(cases, f, indent=1)
 print("%d cases" % len(cases))
