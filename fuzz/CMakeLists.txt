@@ -4,7 +4,7 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "RAYLAB_FUZZ needs clang (libFuzzer): configure with CC=clang CXX=clang++")
 endif()
 
-# src/scene/ply_reader.cpp:288, `Vec3 pos(float(vals[px]), ...);`, is a most vexing parse that clang rejects (a
+# `Vec3 pos(float(vals[px]), ...);` in src/scene/ply_reader.cpp is a most vexing parse that clang rejects (a
 # function declaration with parameters named vals; GCC accepts it). Until the source is fixed the fuzz build
 # compiles a copy with braces there; the copy disappears by itself once the line is gone.
 set(PLY_READER ${CMAKE_SOURCE_DIR}/src/scene/ply_reader.cpp)
