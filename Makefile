@@ -10,7 +10,7 @@ else
 CMAKE_FLAGS += -DRAYLAB_CUDA=OFF
 endif
 
-.PHONY: setup configure build demo test test-strict test-noembree format format-check clean
+.PHONY: setup configure build demo test test-strict test-noembree test-sanitize format format-check clean
 
 setup:
 	@bash scripts/setup.sh
@@ -50,6 +50,13 @@ test-noembree: setup
 		--quiet 2>$(NOEMBREE_BUILD)/embree.err
 	@grep -q 'RAYLAB_EMBREE=OFF' $(NOEMBREE_BUILD)/embree.err && echo "test-noembree: passed"
 
+# The sanitizer subset (scripts/sanitize; docs/hardening.md): test_core, test_scene, test_accel and
+# test_photon_search under ASan+UBSan, then under TSan against a oneTBB built with TSan, each after its
+# negative control. Build folders build-asan and build-tsan.
+test-sanitize: setup
+	@scripts/sanitize address
+	@scripts/sanitize thread
+
 # clang-format (.clang-format) over every C++ and CUDA source of the repository.
 FORMAT_FILES = $(shell git ls-files '*.h' '*.cpp' '*.cu' '*.cuh')
 format: setup
@@ -59,4 +66,4 @@ format-check: setup
 	@clang-format --dry-run --Werror $(FORMAT_FILES) && echo "format-check: $(words $(FORMAT_FILES)) files formatted"
 
 clean:
-	rm -rf $(BUILD) $(STRICT_BUILD) $(NOEMBREE_BUILD) out
+	rm -rf $(BUILD) $(STRICT_BUILD) $(NOEMBREE_BUILD) build-asan build-tsan out

@@ -4,27 +4,6 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "RAYLAB_FUZZ needs clang (libFuzzer): configure with CC=clang CXX=clang++")
 endif()
 
-# `Vec3 pos(float(vals[px]), ...);` in src/scene/ply_reader.cpp is a most vexing parse that clang rejects (a
-# function declaration with parameters named vals; GCC accepts it). Until the source is fixed the fuzz build
-# compiles a copy with braces there; the copy disappears by itself once the line is gone.
-set(PLY_READER ${CMAKE_SOURCE_DIR}/src/scene/ply_reader.cpp)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PLY_READER})
-file(READ ${PLY_READER} ply_text)
-string(REPLACE "Vec3 pos(float(vals[px]), float(vals[py]), float(vals[pz]));"
-  "Vec3 pos{float(vals[px]), float(vals[py]), float(vals[pz])};" ply_clang "${ply_text}")
-if(NOT ply_clang STREQUAL ply_text)
-  set(ply_copy ${CMAKE_CURRENT_BINARY_DIR}/ply_reader_clang.cpp)
-  if(EXISTS ${ply_copy})
-    file(READ ${ply_copy} ply_old)
-  endif()
-  if(NOT ply_old STREQUAL ply_clang)  # rewritten only when changed, so a reconfigure rebuilds nothing
-    file(WRITE ${ply_copy} "${ply_clang}")
-  endif()
-  get_target_property(scene_sources raylab_scene SOURCES)
-  list(REMOVE_ITEM scene_sources ${PLY_READER})
-  set_property(TARGET raylab_scene PROPERTY SOURCES ${scene_sources} ${ply_copy})
-endif()
-
 # -fno-sanitize-recover: a UBSan report must stop the run (and leave a crash file), not scroll past.
 # -O1 -g: the usual fuzzing trade-off of speed and exact file:line in stack traces.
 # -Wno-unknown-warning-option: RAYLAB_WARNINGS carries GCC-only -Wno-restrict.
@@ -56,7 +35,7 @@ endfunction()
 raylab_fuzzer(fuzz_obj fuzz_obj.cpp "raylab_scene;raylab_fuzz_thirdparty")
 raylab_fuzzer(fuzz_ply fuzz_ply.cpp raylab_scene)
 raylab_fuzzer(fuzz_mitsuba fuzz_mitsuba.cpp "raylab_scene;raylab_fuzz_thirdparty")
-foreach(fmt pfm hdr exr png)
+foreach(fmt pfm hdr exr png jpg)
   raylab_fuzzer(fuzz_image_${fmt} fuzz_image.cpp "raylab_core;raylab_fuzz_thirdparty")
   target_compile_definitions(fuzz_image_${fmt} PRIVATE RAYLAB_FUZZ_EXT=".${fmt}")
 endforeach()

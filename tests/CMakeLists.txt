@@ -24,6 +24,18 @@ raylab_test_suite(render raylab_engine)
 raylab_test_suite(rte "raylab_rte;raylab_engine")
 raylab_test_suite(tools raylab_engine)
 raylab_test_suite(vpl raylab_engine)
+# Sanitizer builds (scripts/sanitize) also test the photon structures' parallel builds (TBB, atomics) without
+# compiling the rest of raylab_render: their sources and their test alone. Normal builds run that test in
+# test_render.
+if(RAYLAB_SANITIZE)
+  file(GLOB photon_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/render/photon/*.cpp)
+  add_executable(test_photon_search render/test_photon_search.cpp ${photon_sources})
+  target_include_directories(test_photon_search PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR}/render)
+  target_compile_options(test_photon_search PRIVATE ${RAYLAB_WARNINGS})
+  target_link_libraries(test_photon_search PRIVATE raylab_core GTest::gtest_main)
+  add_executable(sanitizer_canary sanitize/canary.cpp)  # the negative control: a bug each sanitizer must report
+  target_link_libraries(sanitizer_canary PRIVATE raylab_core)
+endif()
 if(TARGET test_tools AND TARGET raylab)
   add_dependencies(test_tools raylab)
 endif()

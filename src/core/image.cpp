@@ -4,7 +4,8 @@
 // implementations, so no STB_*_IMPLEMENTATION here).
 #include "core/image.h"
 
-#include <unistd.h>
+#include "core/atomic_file.h"
+#include "core/image_guards.h"
 
 // STB_INCLUDE_DIR reaches only raylab_core's dependents (SYSTEM INTERFACE);
 // Debian also has the headers under <stb/>.
@@ -17,6 +18,7 @@
 #endif
 
 #include <ImfChannelList.h>
+#include <ImfCompression.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
 #include <ImfInputFile.h>
@@ -24,7 +26,6 @@
 #include <ImfRgbaFile.h>
 
 #include <algorithm>
-#include <atomic>
 #include <bit>
 #include <cctype>
 #include <cmath>
@@ -85,11 +86,50 @@ void checkImage(const Image& image, const std::string& path) {
 
 bool hasChannel(const Imf::ChannelList& channels, const char* name) { return channels.findChannel(name) != nullptr; }
 
-// The data window's size, refusing sizes that corrupt headers produce.
-void exrSize(const std::string& path, const Imath::Box2i& dw, int& w, int& h) {
+// The most a compression shrinks pixel data, for bounding a data window by the file's size; 0 where there is
+// no useful bound (the Huffman coders of PIZ and DWA code long runs in a few bits). RLE codes at best 128
+// bytes in 2; deflate 258 bytes in 2 bits; PXR24 first drops a float's low byte; B44A stores a flat 4x4 block
+// of halves (32 bytes) in 3.
+double exrMaxCompressionRatio(Imf::Compression c) {
+    switch (c) {
+        case Imf::NO_COMPRESSION:
+            return 1.0;
+        case Imf::RLE_COMPRESSION:
+            return 64.0;
+        case Imf::ZIPS_COMPRESSION:
+        case Imf::ZIP_COMPRESSION:
+            return 1032.0;
+        case Imf::PXR24_COMPRESSION:
+            return 1032.0 * 4.0 / 3.0;
+        case Imf::B44_COMPRESSION:
+        case Imf::B44A_COMPRESSION:
+            return 32.0 / 3.0;
+        default:
+            return 0.0;
+    }
+}
+
+// The data window's size, refusing sizes that corrupt headers produce and sizes the file cannot hold (found
+// by fuzz_image_exr: a 100-byte header declared a 2^28-pixel window, a 3 GiB allocation).
+void exrSize(const std::string& path, const Imf::Header& header, int& w, int& h) {
+    const Imath::Box2i& dw = header.dataWindow();
     const int64_t ww = int64_t(dw.max.x) - dw.min.x + 1, hh = int64_t(dw.max.y) - dw.min.y + 1;
     if (ww <= 0 || hh <= 0) loadFail(path, "empty or invalid data window");
-    if (ww * hh > (int64_t(1) << 30)) loadFail(path, "data window too large");
+    if (std::string problem = loadedSizeProblem(ww, hh); !problem.empty()) loadFail(path, "data window of " + problem);
+    double bytesPerPixel = 0.0;
+    for (auto it = header.channels().begin(); it != header.channels().end(); ++it) {
+        const Imf::Channel& ch = it.channel();
+        const double size = ch.type == Imf::HALF ? 2.0 : 4.0;
+        bytesPerPixel += size / (double(std::max(ch.xSampling, 1)) * double(std::max(ch.ySampling, 1)));
+    }
+    const double ratio = exrMaxCompressionRatio(header.compression());
+    std::error_code ec;
+    const uintmax_t fileBytes = fs::file_size(path, ec);
+    const double pixelBytes = double(ww) * double(hh) * bytesPerPixel;
+    if (!ec && ratio > 0.0 && pixelBytes > ratio * double(fileBytes) + 65536.0)
+        loadFail(path, "truncated or corrupt: a data window of " + std::to_string(ww) + " x " + std::to_string(hh) +
+                           " pixels (" + std::to_string(uint64_t(pixelBytes)) + " bytes) cannot be stored in " +
+                           std::to_string(fileBytes) + " bytes with its compression");
     w = int(ww);
     h = int(hh);
 }
@@ -100,7 +140,7 @@ Image loadExrLuminanceChroma(const std::string& path) {
     Imf::RgbaInputFile file(path.c_str());
     const Imath::Box2i dw = file.dataWindow();
     int w = 0, h = 0;
-    exrSize(path, dw, w, h);
+    exrSize(path, file.header(), w, h);
     std::vector<Imf::Rgba> pixels(size_t(w) * size_t(h));
     // Base pointer of pixel (0, 0) in absolute coordinates, as OpenEXR expects.
     Imf::Rgba* base = pixels.data() - (ptrdiff_t(dw.min.y) * w + dw.min.x);
@@ -132,7 +172,7 @@ Image loadExr(const std::string& path) {
 
     const Imath::Box2i dw = header.dataWindow();
     int w = 0, h = 0;
-    exrSize(path, dw, w, h);
+    exrSize(path, header, w, h);
     Image image(w, h);
     const size_t xStride = 3 * sizeof(float), yStride = xStride * size_t(w);
     Imf::FrameBuffer fb;
@@ -209,7 +249,7 @@ Image loadPfm(const std::string& path) {
     } catch (const std::exception&) {
         loadFail(path, "corrupt PFM header");
     }
-    if (w <= 0 || h <= 0 || w > (1 << 20) || h > (1 << 20)) loadFail(path, "invalid PFM size");
+    if (std::string problem = loadedSizeProblem(w, h); !problem.empty()) loadFail(path, "PFM of " + problem);
     if (scale == 0 || !std::isfinite(scale)) loadFail(path, "invalid PFM scale");
     // Exactly one whitespace byte ends the header (tolerating a CRLF).
     if (pos >= bytes.size() || !isSpace(bytes[pos])) loadFail(path, "corrupt PFM header");
@@ -294,7 +334,7 @@ Image loadHdr(const std::string& path) {
         loadFail(path, "corrupt HDR resolution line '" + s + "'");
     if ((std::strcmp(ya, "-Y") && std::strcmp(ya, "+Y")) || std::strcmp(xa, "+X"))
         loadFail(path, "unsupported HDR orientation '" + s + "' (only -Y/+Y H +X W)");
-    if (w <= 0 || h <= 0 || int64_t(w) * h > (int64_t(1) << 30)) loadFail(path, "invalid HDR size");
+    if (std::string problem = loadedSizeProblem(w, h); !problem.empty()) loadFail(path, "HDR of " + problem);
     const bool bottomUp = ya[0] == '+';
     // Allocate from the file, not from the header (found by fuzz_image_hdr: 32768 x 32768 over no data asked
     // for 12 GiB): a scanline takes at least 4 bytes a pixel flat, or 4 + 2 per run of <= 127 per channel RLE.
@@ -347,6 +387,15 @@ Image loadStb(const std::string& path) {
     const std::vector<unsigned char> bytes = readWholeFile(path);
     if (bytes.empty()) loadFail(path, "empty file");
     if (bytes.size() > size_t(std::numeric_limits<int>::max())) loadFail(path, "file too large");
+    // stb guesses the format from the content (TGA has no signature); only the extension's format is decoded.
+    const bool png = lowerExtension(path) == ".png";
+    if (const std::string kind = imageKindByContent(bytes.data(), bytes.size()); kind != (png ? "PNG" : "JPEG"))
+        loadFail(path, std::string("not a ") + (png ? "PNG" : "JPEG") + " file" +
+                           (kind.empty() ? std::string(" (unknown content)") : " (its content is " + kind + ")"));
+    if (const std::string problem =
+            png ? pngProblem(bytes.data(), bytes.size()) : jpegProblem(bytes.data(), bytes.size());
+        !problem.empty())
+        loadFail(path, problem);
     const int len = int(bytes.size());
     int w = 0, h = 0, comp = 0;
     // 16-bit PNGs keep their precision; everything else is 8-bit.
@@ -392,42 +441,6 @@ std::vector<unsigned char> encodePng(const Image& image, float exposureStops) {
 
 // ---------------------------------------------------------------- writing
 
-// A sibling temporary file renamed over the target on success, so that a
-// failed write leaves neither a partial image nor a stray temporary.
-class TempFile {
- public:
-    explicit TempFile(const fs::path& target) {
-        static std::atomic<unsigned> counter{0};
-        path_ = target.parent_path() / ("." + target.filename().string() + ".tmp" + std::to_string(::getpid()) + "_" +
-                                        std::to_string(counter++));
-    }
-    ~TempFile() {
-        std::error_code ec;
-        if (!committed_) fs::remove(path_, ec);
-    }
-    TempFile(const TempFile&) = delete;
-    TempFile& operator=(const TempFile&) = delete;
-    const fs::path& path() const { return path_; }
-    void commit(const fs::path& target) {
-        std::error_code ec;
-        fs::rename(path_, target, ec);
-        if (ec) throw std::runtime_error("cannot rename temporary file: " + ec.message());
-        committed_ = true;
-    }
-
- private:
-    fs::path path_;
-    bool committed_ = false;
-};
-
-void writeBytes(const fs::path& file, const std::vector<unsigned char>& bytes) {
-    std::ofstream out(file, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(std::string("cannot create file: ") + std::strerror(errno));
-    out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
-    out.close();
-    if (!out) throw std::runtime_error("write failed (disk full?)");
-}
-
 }  // namespace
 
 Image loadImage(const std::string& path) {
@@ -460,11 +473,12 @@ void saveImage(const Image& image, const std::string& path, float exposureStops)
         if (ext == ".exr") {
             saveExr(image, tmp.path().string());
         } else if (ext == ".pfm") {
-            writeBytes(tmp.path(), encodePfm(image));
+            const std::vector<unsigned char> pfm = encodePfm(image);
+            writeBytes(tmp.path(), pfm.data(), pfm.size());
         } else {
             std::vector<unsigned char> png = encodePng(image, exposureStops);
             if (png.empty()) throw std::runtime_error("PNG encoding failed");
-            writeBytes(tmp.path(), png);
+            writeBytes(tmp.path(), png.data(), png.size());
         }
         tmp.commit(target);
     } catch (const std::exception& e) {

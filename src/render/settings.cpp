@@ -56,24 +56,28 @@ void validateSettings(const RenderSettings& st) {
             "--visibility ray (the cube shadow maps are rasterised on the CPU)");
 }
 
+static_assert(VplLimits::connectionRays == kMaxConnectionRays, "one limit: local_lights.h sizes its array by it");
+
 void validateVplParams(const VplParams& v) {
     auto positive = [](uint32_t value, const char* option, uint32_t max) {
         if (value < 1 || value > max)
             throw std::invalid_argument(std::string(option) + " must be in [1, " + std::to_string(max) + "]");
     };
-    positive(v.globalLightPaths, "--global-lights", 1u << 24);
-    positive(v.clusters, "--clusters", 1u << 24);
-    positive(v.rows, "--rows", 1u << 16);
-    positive(v.tile, "--tile", 256);
-    positive(v.aa, "--aa", 8);
-    positive(v.shadowMapResolution, "--shadow-map-resolution", 4096);
-    positive(v.compensationRays, "--compensation-rays", 1024);
-    positive(v.vslNeighbours, "--vsl-neighbours", 1024);
-    if (v.connectionRays > kMaxConnectionRays)
-        throw std::invalid_argument("--connection-rays must be in [0, " + std::to_string(kMaxConnectionRays) + "]");
-    positive(v.vslConeSamples, "--vsl-samples", 1024);
-    positive(v.clusterRefinement, "--cluster-refinement", 16);
-    if (!(v.localLightsPerPixel >= 0.f) || !std::isfinite(v.localLightsPerPixel) || v.localLightsPerPixel > 4096.f)
+    using L = VplLimits;
+    positive(v.globalLightPaths, "--global-lights", L::globalLightPaths);
+    positive(v.clusters, "--clusters", L::clusters);
+    positive(v.rows, "--rows", L::rows);
+    positive(v.tile, "--tile", L::tile);
+    positive(v.aa, "--aa", L::aa);
+    positive(v.shadowMapResolution, "--shadow-map-resolution", L::shadowMapResolution);
+    positive(v.compensationRays, "--compensation-rays", L::compensationRays);
+    positive(v.vslNeighbours, "--vsl-neighbours", L::vslNeighbours);
+    if (v.connectionRays > L::connectionRays)
+        throw std::invalid_argument("--connection-rays must be in [0, " + std::to_string(L::connectionRays) + "]");
+    positive(v.vslConeSamples, "--vsl-samples", L::vslConeSamples);
+    positive(v.clusterRefinement, "--cluster-refinement", L::clusterRefinement);
+    if (!(v.localLightsPerPixel >= 0.f) || !std::isfinite(v.localLightsPerPixel) ||
+        v.localLightsPerPixel > L::localLightsPerPixel)
         throw std::invalid_argument("--local-lights-per-pixel must be in [0, 4096]");
     if (!(v.clamp > 0.f))
         throw std::invalid_argument("--clamp must be > 0 (in units of 1 / scene radius^2; inf: none)");

@@ -302,7 +302,7 @@ class PlyParser {
                     vals[k] = read(p.type);
                 }
             }
-            Vec3 pos(float(vals[px]), float(vals[py]), float(vals[pz]));
+            Vec3 pos{float(vals[px]), float(vals[py]), float(vals[pz])};
             if (!isFiniteVec(pos)) {
                 line_ = startLine;
                 fail("vertex " + std::to_string(i) + " has a non-finite coordinate");

@@ -10,12 +10,14 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "core/atomic_file.h"
 #include "core/image.h"
 #include "core/log.h"
 #include "render/driver/driver.h"
 #include "scene/scene_loader.h"
 #include "tools/cli_checks.h"
 #include "tools/commands.h"
+#include "tools/reference_cache.h"
 
 namespace rl {
 
@@ -50,27 +52,16 @@ double timeToRmse(const std::vector<ConvergencePoint>& curve, double target) {
 }
 
 Image referenceFor(const AlgoBenchArgs& a, const std::string& spec, const Scene& scene) {
-    std::string name = spec;
-    std::replace(name.begin(), name.end(), ':', '_');
-    std::replace(name.begin(), name.end(), '/', '_');
-    std::ostringstream refPath;
-    refPath << a.refDir << "/" << name << "_" << a.size << "_" << a.refAlgorithm << ".exr";
-    Image ref;
-    std::ifstream probe(refPath.str());
-    if (probe.good()) {
-        ref = loadImage(refPath.str());
-    } else {
-        std::printf("%s: rendering a %.0f s %s reference -> %s\n", spec.c_str(), a.refSeconds, a.refAlgorithm.c_str(),
-                    refPath.str().c_str());
+    const ReferenceKey key{
+        spec, std::to_string(a.size) + "x" + std::to_string(a.size), a.refAlgorithm, a.refSeconds, a.threads, 1000};
+    return cachedReference(a.refDir, key, [&] {
         RenderSettings rs;
         rs.algorithm = parseAlgorithm(a.refAlgorithm, "--ref-algo");
         rs.threads = a.threads;
         rs.timeLimit = a.refSeconds;
-        rs.seed = 1000;
-        ref = renderProgressive(scene, rs).image;
-        saveImage(ref, refPath.str());
-    }
-    return ref;
+        rs.seed = key.seed;
+        return renderProgressive(scene, rs).image;
+    });
 }
 
 struct Run {
@@ -112,6 +103,7 @@ void report(const std::string& title, const std::string& spec, std::vector<Run>&
 }
 
 void runAlgorithmBench(const AlgoBenchArgs& a) {
+    checkWritable(a.json, "--json");
     warningsQuiet() = true;
     nlohmann::json out = nlohmann::json::array();
     mkdir(a.refDir.c_str(), 0755);
@@ -159,7 +151,7 @@ void runAlgorithmBench(const AlgoBenchArgs& a) {
         }
         report("photon search (" + a.photonAlgorithm + ", " + a.photonScene + ")", a.photonScene, runs, 0.0, out);
     }
-    if (!a.json.empty()) std::ofstream(a.json) << out.dump(2) << "\n";
+    if (!a.json.empty()) writeFileAtomically(a.json, out.dump(2) + "\n");
 }
 
 }  // namespace
@@ -169,14 +161,16 @@ void addAlgorithmBenchCommand(CLI::App* bench) {
     CLI::App* c = bench->add_subcommand("algorithms", "Iterations/s and time to equal RMSE of every algorithm");
     c->add_option("--scenes", args.scenes, "Scenes");
     c->add_option("--algos", args.algorithms, "Algorithms");
-    c->add_option("--size", args.size, "Square image size");
+    c->add_option("--size", args.size, "Square image size")->check(integerIn(1, 8192));
     c->add_option("--threads", args.threads, "Threads (0: all cores)")->check(threadCount());
     c->add_option("--seconds", args.seconds, "Seconds per algorithm and scene")->check(finiteIn(0, 1e6, true));
-    c->add_option("--ref-seconds", args.refSeconds, "Seconds of the reference render (cached)");
+    c->add_option("--ref-seconds", args.refSeconds, "Seconds of the reference render (cached by all its settings)")
+        ->check(finiteIn(0, 1e7, true));
     c->add_option("--ref-algo", args.refAlgorithm, "Algorithm of the reference");
     c->add_option("--ref-dir", args.refDir, "Folder of cached references");
     c->add_option("--json", args.json, "Write the results as JSON");
-    c->add_option("--target-rmse", args.targetRmse, "RMSE for the time-to-quality column (0: automatic)");
+    c->add_option("--target-rmse", args.targetRmse, "RMSE for the time-to-quality column (0: automatic)")
+        ->check(finiteIn(0, 1e30));
     c->add_option("--photon-scene", args.photonScene, "Also compare the photon search structures on this scene");
     c->add_option("--photon-algo", args.photonAlgorithm, "Algorithm of that comparison (ppm, pbpm, vcm, sppm)");
     c->callback([]() { runAlgorithmBench(args); });

@@ -14,6 +14,7 @@
 #include "accel/bvh_builder.h"
 #include "accel/embree_tracer.h"
 #include "accel/raycast_bench.h"
+#include "core/atomic_file.h"
 #include "core/parallel.h"
 #include "render/settings.h"
 #include "scene/scene.h"
@@ -60,6 +61,7 @@ double median(std::vector<double> v) {
 }
 
 void runRaycastBench(const BenchArgs& a) {
+    checkWritable(a.json, "--json");
     SceneArgs sa = a.scene;
     if (sa.size.empty()) sa.size = "640x360";
     Scene scene;
@@ -161,9 +163,7 @@ void runRaycastBench(const BenchArgs& a) {
         "embree / own_bvh = %.2f\n",
         inPt / embreeAll, embreeAll / bvhAll);
     if (!a.json.empty()) {
-        std::ofstream f(a.json);
-        if (!f) throw std::runtime_error("cannot write " + a.json);
-        f << j.dump(2) << "\n";
+        writeFileAtomically(a.json, j.dump(2) + "\n");
     }
 }
 
@@ -182,7 +182,7 @@ void addBenchCommands(CLI::App& app) {
     bench->require_subcommand(1);
     CLI::App* rc = bench->add_subcommand("raycast", "Raw ray casting (Embree, own BVH) vs the path tracer's rate");
     rc->add_option("scene", args.scene.spec, "Scene file or built-in name")->required();
-    rc->add_option("--spp", args.iterations, "PT iterations recorded");
+    rc->add_option("--spp", args.iterations, "PT iterations recorded")->check(integerIn(1, 1 << 20));
     addBenchRunOptions(rc, args.threads, args.repeats, args.json);
     addSceneOptions(rc, args.scene);  // --size defaults to 640x360 here
     rc->callback([]() { runRaycastBench(args); });

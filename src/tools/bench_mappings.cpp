@@ -11,6 +11,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
+#include "core/atomic_file.h"
 #include "core/log.h"
 #include "render/driver/driver.h"
 #include "scene/scene.h"
@@ -61,6 +62,7 @@ RenderSettings benchSettings(const MappingBenchArgs& a, int repeat) {
 void runTimeToRmseBench(const MappingBenchArgs& a);
 
 void runMappingBench(const MappingBenchArgs& a) {
+    checkWritable(a.json, "--json");
     warningsQuiet() = true;
     if (a.algorithm != "pt") return runTimeToRmseBench(a);
     SceneArgs sa = a.scene;
@@ -140,9 +142,7 @@ void runMappingBench(const MappingBenchArgs& a) {
     std::printf("ratio: to %s at the same paths per frame; u: lane utilization of the extend kernel\n",
                 baselineName.c_str());
     if (!a.json.empty()) {
-        std::ofstream f(a.json);
-        if (!f) throw std::runtime_error("cannot write " + a.json);
-        f << out.dump(2) << "\n";
+        writeFileAtomically(a.json, out.dump(2) + "\n");
     }
 }
 
@@ -261,9 +261,7 @@ void runTimeToRmseBench(const MappingBenchArgs& a) {
     }
     std::printf("speedup: the baseline's time to the target over the mapping's (infinite time: not reached in 3 x)\n");
     if (!a.json.empty()) {
-        std::ofstream f(a.json);
-        if (!f) throw std::runtime_error("cannot write " + a.json);
-        f << out.dump(2) << "\n";
+        writeFileAtomically(a.json, out.dump(2) + "\n");
     }
 }
 
@@ -278,10 +276,13 @@ void addMappingBenchCommand(CLI::App* bench) {
     addBenchRunOptions(c, args.threads, args.repeats, args.json);
     c->add_option("--paths-per-frame", args.pathsPerFrame,
                   "Frame sizes (paths; bpt / pm / vcm: image sizes, a frame being one iteration)")
+        ->check(integerIn(1, 2147483647))
         ->each([](const std::string&) { args.pathsPerFrameGiven = true; });
     c->add_option("--ref-seconds", args.refSeconds,
-                  "bpt / pm / vcm: seconds of the reference render (0: 10 x --seconds)");
-    c->add_option("--pool-size", args.poolSize, "Persistent lanes of regeneration/streaming (0: default)");
+                  "bpt / pm / vcm: seconds of the reference render (0: 10 x --seconds)")
+        ->check(finiteIn(0, 1e7));
+    c->add_option("--pool-size", args.poolSize, "Persistent lanes of regeneration/streaming (0: default)")
+        ->check(integerIn(0, 1 << 30));
     c->add_option("--baseline", args.baseline, "Mapping the ratios refer to (naive-mk; else the group's first)");
     c->add_option("--accel", args.accel, "Ray caster: bvh (raylab's own, as on the GPU) or embree");
     addSceneOptions(c, args.scene);  // --size defaults to 640x360 here

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "accel/ray_caster.h"
+#include "core/atomic_file.h"
 #include "core/image.h"
 #include "core/log.h"
 #include "render/driver/driver.h"
@@ -22,6 +23,7 @@
 #include "scene/scene_loader.h"
 #include "tools/cli_checks.h"
 #include "tools/commands.h"
+#include "tools/reference_cache.h"
 #include "tools/vpl_stats_json.h"
 
 namespace rl {
@@ -76,27 +78,15 @@ double relativeRmse(const Image& img, const Image& ref, const std::vector<uint8_
     return n && sum > 0 ? std::sqrt(se / n) / (sum / n) : 0.0;
 }
 
-std::string fileNameOf(std::string spec) {
-    size_t slash = spec.find_last_of('/');
-    if (slash != std::string::npos) spec = spec.substr(slash + 1);
-    size_t dot = spec.find_last_of('.');
-    if (dot != std::string::npos) spec = spec.substr(0, dot);
-    std::replace(spec.begin(), spec.end(), ':', '_');
-    return spec;
-}
-
 Image referenceOf(const VplBenchArgs& a, const std::string& spec, const Scene& scene) {
-    const std::string path = a.refDir + "/" + fileNameOf(spec) + "_" + a.size + "_pt.exr";
-    if (std::ifstream(path).good()) return loadImage(path);
-    std::printf("%s: rendering a %.0f s pt reference -> %s\n", spec.c_str(), a.refSeconds, path.c_str());
-    std::fflush(stdout);
-    RenderSettings st;
-    st.threads = a.threads;
-    st.timeLimit = a.refSeconds;
-    st.seed = 1000;
-    Image ref = renderProgressive(scene, st).image;
-    saveImage(ref, path);
-    return ref;
+    const ReferenceKey key{spec, a.size, "pt", a.refSeconds, a.threads, 1000};
+    return cachedReference(a.refDir, key, [&] {
+        RenderSettings st;
+        st.threads = a.threads;
+        st.timeLimit = a.refSeconds;
+        st.seed = key.seed;
+        return renderProgressive(scene, st).image;
+    });
 }
 
 void runVplBench(const VplBenchArgs& a) {
@@ -112,8 +102,7 @@ void runVplBench(const VplBenchArgs& a) {
         if (stat(dir->c_str(), &st) != 0 || !S_ISDIR(st.st_mode) || access(dir->c_str(), W_OK) != 0)
             throw std::invalid_argument("'" + *dir + "': cannot create or write this folder");
     }
-    if (!a.json.empty() && !std::ofstream(a.json, std::ios::app))
-        throw std::invalid_argument("--json '" + a.json + "': cannot write there");
+    checkWritable(a.json, "--json");
     nlohmann::json out = nlohmann::json::array();
     for (const std::string& spec : a.scenes) {
         SceneArgs sa;
@@ -136,8 +125,8 @@ void runVplBench(const VplBenchArgs& a) {
             st.seed = 1;
             st.vpl = params;
             RenderResult r = renderProgressive(scene, st);
-            saveImage(r.image, a.outDir + "/" + fileNameOf(spec) + "_" + m + ".png");
-            saveImage(r.image, a.outDir + "/" + fileNameOf(spec) + "_" + m + ".exr");
+            saveImage(r.image, a.outDir + "/" + sceneFileStem(spec) + "_" + m + ".png");
+            saveImage(r.image, a.outDir + "/" + sceneFileStem(spec) + "_" + m + ".exr");
             VplIterationStats total;
             for (const VplIterationStats& v : r.stats.vpl) total += v;
             const VplIterationStats mean = total.meanOver(r.stats.vpl.size());
@@ -162,9 +151,7 @@ void runVplBench(const VplBenchArgs& a) {
         }
     }
     if (!a.json.empty()) {
-        std::ofstream f(a.json);
-        if (!f) throw std::runtime_error("cannot write " + a.json);
-        f << out.dump(2) << "\n";
+        writeFileAtomically(a.json, out.dump(2) + "\n");
     }
 }
 
@@ -176,8 +163,9 @@ void addVplBenchCommand(CLI::App* bench) {
     c->add_option("--scenes", args.scenes, "Scenes (default: the glossy scenes of scenes/glossy)");
     c->add_option("--methods", args.methods, "Algorithms compared at equal time");
     c->add_option("--size", args.size, "Image size WxH");
-    c->add_option("--seconds", args.seconds, "Seconds per method and scene");
-    c->add_option("--ref-seconds", args.refSeconds, "Seconds of the pt reference (cached in --ref-dir)");
+    c->add_option("--seconds", args.seconds, "Seconds per method and scene")->check(finiteIn(0, 1e6, true));
+    c->add_option("--ref-seconds", args.refSeconds, "Seconds of the pt reference (cached in --ref-dir by its settings)")
+        ->check(finiteIn(0, 1e7, true));
     c->add_option("--threads", args.threads, "Threads (0: all cores)")->check(threadCount());
     c->add_option("--ref-dir", args.refDir, "Folder of cached references");
     c->add_option("--out", args.outDir, "Folder of the methods' images");

@@ -6,7 +6,10 @@
 
 #include <CLI/CLI.hpp>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
+#include <fstream>
+#include <stdexcept>
 #include <string>
 
 namespace rl {
@@ -41,6 +44,17 @@ inline CLI::Validator integerIn(long long lo, long long hi) {
             return std::string();
         },
         domain);
+}
+
+// An output that cannot be written is an error before the work, not after it: opened for appending (and
+// removed again if it did not exist), so nothing is left behind.
+inline void checkWritable(const std::string& path, const char* option) {
+    if (path.empty()) return;
+    const bool existed = std::ifstream(path).good();
+    std::ofstream probe(path, std::ios::app);
+    if (!probe) throw std::invalid_argument(std::string(option) + " '" + path + "': cannot write there");
+    probe.close();
+    if (!existed) std::remove(path.c_str());
 }
 
 // Worker threads: 0 (all cores) to 4096.

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "core/atomic_file.h"
 #include "core/image.h"
 #include "core/image_stats.h"
 #include "tools/commands.h"
@@ -29,8 +30,7 @@ void emit(const nlohmann::json& j, const std::string& path) {
     const std::string text = j.dump(2);
     std::printf("%s\n", text.c_str());
     if (path.empty()) return;
-    std::ofstream out(path);
-    if (!(out << text << "\n")) throw std::runtime_error("compare: cannot write --json " + path);
+    writeFileAtomically(path, text + "\n");
 }
 
 double number(double x) { return std::isfinite(x) ? x : (x > 0 ? 1e300 : -1e300); }

@@ -7,8 +7,10 @@
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <stdexcept>
 
+#include "core/atomic_file.h"
 #include "core/image.h"
 #include "render/driver/driver.h"
 #include "render/mapping/mapping_json.h"
@@ -40,10 +42,10 @@ void printProgress(const RenderStats& s, const RenderSettings& st) {
 }
 
 void writeCurve(const std::string& path, const RenderStats& s) {
-    std::ofstream f(path);
-    if (!f) throw std::runtime_error("cannot write " + path);
+    std::ostringstream f;
     f << "seconds,iterations,rmse\n";
     for (const ConvergencePoint& c : s.curve) f << c.seconds << "," << c.iterations << "," << c.rmse << "\n";
+    writeFileAtomically(path, f.str());
 }
 
 void writeStats(const std::string& path, const RenderOptions& o, const RenderSettings& st, const Scene& scene,
@@ -98,9 +100,7 @@ void writeStats(const std::string& path, const RenderOptions& o, const RenderSet
             curve.push_back({{"seconds", c.seconds}, {"iterations", c.iterations}, {"rmse", c.rmse}});
         j["rmse_curve"] = curve;
     }
-    std::ofstream f(path);
-    if (!f) throw std::runtime_error("cannot write " + path);
-    f << j.dump(2) << "\n";
+    writeFileAtomically(path, j.dump(2) + "\n");
 }
 
 // The settings of these options, every name parsed by the catalog (an error names the option).
@@ -150,16 +150,6 @@ void refuseInapplicable(const CLI::App* cmd, const RenderSettings& st) {
                                             " applies to the many-light methods (gll, mrcs, vsl, "
                                             "vpl, vpl-kk), not to --algo " +
                                             nameOf(a));
-}
-
-// An output that cannot be written is an error before the render, not after it.
-void checkWritable(const std::string& path, const char* option) {
-    if (path.empty()) return;
-    const bool existed = std::ifstream(path).good();
-    std::ofstream probe(path, std::ios::app);
-    if (!probe) throw std::invalid_argument(std::string(option) + " '" + path + "': cannot write there");
-    probe.close();
-    if (!existed) std::remove(path.c_str());
 }
 
 // SIGINT / SIGTERM end the render after the current iteration, and what was rendered is written; a second

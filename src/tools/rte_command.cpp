@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "core/atomic_file.h"
 #include "core/parallel.h"
 #include "rte/rte_report.h"
 #include "rte/rte_simulation.h"
@@ -57,6 +58,8 @@ RteConfig makeConfig(const RteArgs& a) {
 }
 
 void runRte(const RteArgs& a) {
+    checkWritable(a.json, "--json");
+    checkWritable(a.output, "--output");
     RteSimulationOptions so;
     so.workload = a.workload;
     if (a.shader == "tail")
@@ -133,8 +136,7 @@ void runRte(const RteArgs& a) {
                         {"ao_radius", wo.aoRadius},
                         {"max_depth", r.maxDepth},
                         {"dropped_contributions", r.droppedContributions}};
-        std::ofstream f(a.json);
-        if (!(f << j.dump(2) << "\n")) throw std::runtime_error("cannot write " + a.json);
+        writeFileAtomically(a.json, j.dump(2) + "\n");
     }
     if (!a.output.empty()) saveImage(r.image, a.output);
     if (v.mismatches > 0 || v.referenceMismatches > 0 || differing > 0)
@@ -163,34 +165,49 @@ void addRteCommand(CLI::App& app) {
     cmd->add_option("-o,--output", a->output, "Write the AO (or PT) image (.exr, .pfm, .png)");
     cmd->add_option("--ao-radius", a->aoRadius,
                     "AO ray length, fraction of the bounding-box diagonal (the thesis gives none)")
-        ->capture_default_str();
+        ->capture_default_str()
+        ->check(finiteIn(0, 1e3, true));
     cmd->add_option("--seed", a->seed, "Random seed")->capture_default_str();
-    cmd->add_option("--spp", a->spp, "Camera samples per pixel")->capture_default_str();
-    cmd->add_option("--max-depth", a->maxDepth, "pt: maximum path segments (0: the scene's, else 1024)");
+    cmd->add_option("--spp", a->spp, "Camera samples per pixel")->capture_default_str()->check(integerIn(1, 1 << 20));
+    cmd->add_option("--max-depth", a->maxDepth, "pt: maximum path segments (0: the scene's, else 1024)")
+        ->check(integerIn(0, 1 << 20));
     cmd->add_option("--threads", a->threads, "Host threads for validation (0: all)")->check(threadCount());
-    auto over = [&](const char* name, auto& field, const char* help, auto apply) {
-        CLI::Option* o = cmd->add_option(name, field, help);
+    // The domains are validateRteConfig's, stated here too so that --help shows them and a bad value names its
+    // option.
+    auto over = [&](const char* name, auto& field, const char* help, auto apply, const CLI::Validator& domain) {
+        CLI::Option* o = cmd->add_option(name, field, help)->check(domain);
         a->overrides.emplace_back(o, [&field, apply](RteConfig& c) { apply(c, field); });
     };
-    over("--threads-hw", a->threadsHw, "Hardware threads of 4 rays (default 64)",
-         [](RteConfig& c, uint32_t v) { c.threads = v; });
-    over("--traversal-latency", a->traversalLatency, "Traversal unit latency [cycles] (14)",
-         [](RteConfig& c, uint32_t v) { c.traversalLatency = v; });
-    over("--geometry-latency", a->geometryLatency, "Geometry unit latency [cycles] (36)",
-         [](RteConfig& c, uint32_t v) { c.geometryLatency = v; });
-    over("--memory-latency", a->memoryLatency, "Main memory latency [cycles] (600)",
-         [](RteConfig& c, uint32_t v) { c.memoryLatency = v; });
-    over("--l2-latency", a->l2Latency, "L2 latency [cycles] (100)", [](RteConfig& c, uint32_t v) { c.l2Latency = v; });
-    over("--mem-bytes-per-cycle", a->memBytesPerCycle, "Memory bandwidth limit [bytes/cycle] (0: unlimited)",
-         [](RteConfig& c, double v) { c.memoryBytesPerCycle = v; });
-    over("--stack-memory", a->stackMemory, "On-chip stack memory [bytes] (32768); the rest spills",
-         [](RteConfig& c, uint32_t v) { c.stackMemoryBytes = v; });
-    over("--stack-depth", a->stackDepth, "Maximum traversal stack depth (32)",
-         [](RteConfig& c, uint32_t v) { c.maxStackDepth = v; });
-    over("--treelet-bytes", a->treeletBytes, "Treelet size [node bytes] (32768)",
-         [](RteConfig& c, uint32_t v) { c.treeletBytes = v; });
-    over("--clock-ghz", a->clockGHz, "Clock converting cycles to seconds (2.0)",
-         [](RteConfig& c, double v) { c.clockGHz = v; });
+    over(
+        "--threads-hw", a->threadsHw, "Hardware threads of 4 rays (default 64)",
+        [](RteConfig& c, uint32_t v) { c.threads = v; }, integerIn(1, 4096));
+    over(
+        "--traversal-latency", a->traversalLatency, "Traversal unit latency [cycles] (14)",
+        [](RteConfig& c, uint32_t v) { c.traversalLatency = v; }, integerIn(1, 1 << 20));
+    over(
+        "--geometry-latency", a->geometryLatency, "Geometry unit latency [cycles] (36)",
+        [](RteConfig& c, uint32_t v) { c.geometryLatency = v; }, integerIn(1, 1 << 20));
+    over(
+        "--memory-latency", a->memoryLatency, "Main memory latency [cycles] (600)",
+        [](RteConfig& c, uint32_t v) { c.memoryLatency = v; }, integerIn(1, 1 << 20));
+    over(
+        "--l2-latency", a->l2Latency, "L2 latency [cycles] (100)", [](RteConfig& c, uint32_t v) { c.l2Latency = v; },
+        integerIn(1, 1 << 20));
+    over(
+        "--mem-bytes-per-cycle", a->memBytesPerCycle, "Memory bandwidth limit [bytes/cycle] (0: unlimited)",
+        [](RteConfig& c, double v) { c.memoryBytesPerCycle = v; }, finiteIn(0, 1e12));
+    over(
+        "--stack-memory", a->stackMemory, "On-chip stack memory [bytes] (32768); the rest spills",
+        [](RteConfig& c, uint32_t v) { c.stackMemoryBytes = v; }, integerIn(0, 1 << 30));
+    over(
+        "--stack-depth", a->stackDepth, "Maximum traversal stack depth (32)",
+        [](RteConfig& c, uint32_t v) { c.maxStackDepth = v; }, integerIn(1, 47));
+    over(
+        "--treelet-bytes", a->treeletBytes, "Treelet size [node bytes] (32768)",
+        [](RteConfig& c, uint32_t v) { c.treeletBytes = v; }, integerIn(1, 1 << 30));
+    over(
+        "--clock-ghz", a->clockGHz, "Clock converting cycles to seconds (2.0)",
+        [](RteConfig& c, double v) { c.clockGHz = v; }, finiteIn(0, 1e3, true));
     cmd->callback([a] { runRte(*a); });
 }
 

@@ -8,6 +8,7 @@
 
 #include "render/catalog.h"
 #include "render/settings.h"
+#include "tools/cli_checks.h"
 #include "tools/commands.h"
 #include "tools/vpl_stats_json.h"
 
@@ -30,12 +31,19 @@ float parsePositiveOrInf(const std::string& text, const char* option) {
 void addVplOptions(CLI::App* cmd, VplOptions& o) {
     VplParams& p = o.params;
     const char* g = kVplOptionsGroup;
+    using L = VplLimits;
     cmd->add_option("--global-lights", p.globalLightPaths,
                     "Light paths traced per iteration; each gives a direct light and VPLs at its bounces")
+        ->check(integerIn(1, L::globalLightPaths))
         ->group(g);
-    cmd->add_option("--clusters", p.clusters, "Visibility clusters (gll) or MRCS columns (mrcs)")->group(g);
-    cmd->add_option("--rows", p.rows, "Sampled pixels of the reduced matrix (gll, mrcs)")->group(g);
+    cmd->add_option("--clusters", p.clusters, "Visibility clusters (gll) or MRCS columns (mrcs)")
+        ->check(integerIn(1, L::clusters))
+        ->group(g);
+    cmd->add_option("--rows", p.rows, "Sampled pixels of the reduced matrix (gll, mrcs)")
+        ->check(integerIn(1, L::rows))
+        ->group(g);
     cmd->add_option("--local-lights-per-pixel", p.localLightsPerPixel, "Local lights generated per pixel (gll)")
+        ->check(finiteIn(0, L::localLightsPerPixel))
         ->group(g);
     const VplParams d;
     auto number = [](float v) {
@@ -43,28 +51,43 @@ void addVplOptions(CLI::App* cmd, VplOptions& o) {
         std::snprintf(b, sizeof b, "%g", v);
         return std::string(b);
     };
-    cmd->add_option(
-           "--clamp", o.clamp,
-           "Clamp c of Eq. 5.3 on fr G fr, in units of 1/sceneRadius^2; inf: none (default " + number(d.clamp) + ")")
+    cmd->add_option("--clamp", o.clamp,
+                    "Clamp c of Eq. 5.3 on fr G fr, in units of 1/sceneRadius^2: a number > 0 or inf (none); default " +
+                        number(d.clamp))
         ->group(g);
-    cmd->add_option("--tile", p.tile, "Tile side of local lights, pixels (gll)")->group(g);
-    cmd->add_option("--aa", p.aa, "Interleaved antialiasing: aa x aa sub-pixels")->group(g);
+    cmd->add_option("--tile", p.tile, "Tile side of local lights, pixels (gll)")
+        ->check(integerIn(1, L::tile))
+        ->group(g);
+    cmd->add_option("--aa", p.aa, "Interleaved antialiasing: aa x aa sub-pixels")->check(integerIn(1, L::aa))->group(g);
     cmd->add_option(
            "--visibility", o.visibility,
            "Visibility of lights: " + joinNames(vplVisibilityNames()) + " (default " + nameOf(d.visibility) + ")")
         ->group(g);
-    cmd->add_option("--shadow-map-resolution", p.shadowMapResolution, "Texels per cube shadow-map face")->group(g);
-    cmd->add_option("--shadow-bias", p.shadowMapBias, "Shadow-map depth bias in texel footprints")->group(g);
-    cmd->add_option("--compensation-rays", p.compensationRays, "Kollig-Keller rays per sample (vpl-kk)")->group(g);
+    cmd->add_option("--shadow-map-resolution", p.shadowMapResolution, "Texels per cube shadow-map face")
+        ->check(integerIn(1, L::shadowMapResolution))
+        ->group(g);
+    cmd->add_option("--shadow-bias", p.shadowMapBias, "Shadow-map depth bias in texel footprints")
+        ->check(finiteIn(0, 1e30))
+        ->group(g);
+    cmd->add_option("--compensation-rays", p.compensationRays, "Kollig-Keller rays per sample (vpl-kk)")
+        ->check(integerIn(1, L::compensationRays))
+        ->group(g);
     cmd->add_option("--connection-rays", p.connectionRays,
                     "Clamp local-global connections and compensate them with this many Kollig-Keller rays (gll)")
+        ->check(integerIn(0, L::connectionRays))
         ->group(g);
     cmd->add_option("--local-clamp", o.localClamp,
-                    "Clamp of the luminance one local light adds to a sample (gll, biased); default inf: none")
+                    "Clamp of the luminance one local light adds to a sample (gll, biased): a number > 0 or inf "
+                    "(none, the default)")
         ->group(g);
-    cmd->add_option("--vsl-neighbours", p.vslNeighbours, "VSL radius: distance to this many nearest VPLs")->group(g);
-    cmd->add_option("--vsl-samples", p.vslConeSamples, "VSL: cone directions per light and sample")->group(g);
+    cmd->add_option("--vsl-neighbours", p.vslNeighbours, "VSL radius: distance to this many nearest VPLs")
+        ->check(integerIn(1, L::vslNeighbours))
+        ->group(g);
+    cmd->add_option("--vsl-samples", p.vslConeSamples, "VSL: cone directions per light and sample")
+        ->check(integerIn(1, L::vslConeSamples))
+        ->group(g);
     cmd->add_option("--cluster-refinement", p.clusterRefinement, "Assign/representative passes per split (gll)")
+        ->check(integerIn(1, L::clusterRefinement))
         ->group(g);
 }
 

@@ -35,6 +35,15 @@ struct VplParams {
     uint32_t clusterRefinement = 2;  // gll: assign/representative passes per split (thesis: 1-2)
 };
 
+// The domains of VplParams' counts, [1, max] (connectionRays: [0, max]); validateVplParams and the CLI
+// validators of src/tools/vpl_options.cpp both use them.
+struct VplLimits {
+    static constexpr uint32_t globalLightPaths = 1u << 24, clusters = 1u << 24, rows = 1u << 16, tile = 256, aa = 8,
+                              shadowMapResolution = 4096, compensationRays = 1024, connectionRays = 10,
+                              vslNeighbours = 1024, vslConeSamples = 1024, clusterRefinement = 16;
+    static constexpr float localLightsPerPixel = 4096.f;
+};
+
 // Per-stage times and counts of one many-light iteration (the rows of thesis Table 5.1).
 struct VplIterationStats {
     uint64_t globalLights = 0, directLights = 0, clusters = 0, localLights = 0, rejectedLocalLights = 0;

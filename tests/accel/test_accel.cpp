@@ -11,6 +11,7 @@
 #include <mutex>
 #include <random>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "accel/bvh.h"
@@ -607,6 +608,134 @@ TEST(BvhInvariants, DegenerateInputs) {
         grid.spheres.push_back(sphereAt({float(i % 10), float(i / 10 % 10), float(i / 100)}, 0.3f));
     Bvh b3 = buildBvh(grid.view(), leaf1);
     checkInvariants(grid.view(), b3, 1);
+}
+
+// ---- Degenerate geometry and extreme scales, on both casters ----
+
+// Zero-area triangles (collinear, coincident vertices) are never hit, even by rays through their points, and
+// do not hide what lies behind them.
+TEST(DegenerateGeometry, ZeroAreaTrianglesAreNeverHit) {
+    TestScene s = unitTriangle();                       // prim 0 at z = 0
+    s.addTriangle({0, 0, 1}, {0.5f, 0, 1}, {1, 0, 1});  // prim 1: collinear along y = 0 at z = 1
+    s.addTriangle({0.2f, 0.2f, 0.5f}, {0.2f, 0.2f, 0.5f}, {0.2f, 0.2f, 0.5f});     // prim 2: one point
+    s.addTriangle({0.1f, 0.3f, 0.25f}, {0.6f, 0.3f, 0.25f}, {0.1f, 0.3f, 0.25f});  // prim 3: two coincident
+    checkInvariants(s.view(), buildBvh(s.view()), BvhBuildOptions{}.maxLeafSize);
+    onBothCasters(s, [](const auto& tracer) {
+        Hit h;
+        // Straight through the point triangle and the needle's segment: the unit triangle behind them is hit.
+        for (Vec3 o : {Vec3(0.2f, 0.2f, 2.f), Vec3(0.3f, 0.3f, 2.f), Vec3(0.1f, 0.3f, 2.f)}) {
+            ASSERT_TRUE(tracer.intersect(makeRay(o, {0, 0, -1}), h)) << o.x << " " << o.y;
+            EXPECT_EQ(h.prim, 0u);
+            EXPECT_FLOAT_EQ(h.t, 2.f);
+        }
+        // Along the collinear triangle's line, and in its plane along it: nothing there to hit but prim 0's edge.
+        EXPECT_FALSE(tracer.intersect(makeRay({-1.f, 0.f, 1.f}, {1, 0, 0}), h));
+        EXPECT_FALSE(tracer.occluded(makeRay({-1.f, 0.f, 1.f}, {1, 0, 0})));
+        if (tracer.intersect(makeRay({0.5f, 0.f, 2.f}, {0, 0, -1}), h)) {
+            EXPECT_EQ(h.prim, 0u);  // the unit triangle's edge y = 0, or nothing
+        }
+        std::mt19937 rng(5);
+        for (int i = 0; i < 20000; ++i) {
+            Vec3 o(std::uniform_real_distribution<float>(-0.5f, 1.5f)(rng),
+                   std::uniform_real_distribution<float>(-0.5f, 1.5f)(rng), 3.f);
+            Vec3 d = normalize(Vec3(std::uniform_real_distribution<float>(-0.3f, 0.3f)(rng),
+                                    std::uniform_real_distribution<float>(-0.3f, 0.3f)(rng), -1.f));
+            if (tracer.intersect(makeRay(o, d), h)) {
+                ASSERT_EQ(h.prim, 0u) << i;
+                ASSERT_TRUE(std::isfinite(h.t) && h.t > 0.f) << i;
+            }
+        }
+    });
+}
+
+// A triangle at scales from 1e-6 to 1e6, at the origin and offset by 1000 times its size: every ray that
+// clearly lands inside hits at the plane's distance, every one that clearly lands outside misses. "Clearly"
+// and the t tolerance scale with the magnitudes involved (a few float ulps of the coordinates), not with 1.
+TEST(DegenerateGeometry, HugeAndTinyScales) {
+    constexpr double kUlp = 1.0 / (1 << 23);
+    for (float scale : {1e-6f, 1e-3f, 1.f, 1e3f, 1e6f}) {
+        for (float offsetInSizes : {0.f, 1000.f}) {
+            SCOPED_TRACE("scale " + std::to_string(scale) + " offset " + std::to_string(offsetInSizes));
+            const Vec3 base(offsetInSizes * scale);
+            TestScene s;
+            s.addTriangle(base, base + Vec3(scale, 0, 0), base + Vec3(0, scale, 0));
+            s.addTriangle(base + Vec3(10 * scale, 0, 0), base + Vec3(11 * scale, 0, 0),
+                          base + Vec3(10 * scale, scale, 0));  // a second one, so the BVH has a split
+            const double magnitude = double(maxComponent(vabs(base))) + 3.0 * scale;
+            const double slack = 64.0 * kUlp * magnitude;  // distance from an edge that rounding may blur
+            onBothCasters(s, [&](const auto& tracer) {
+                std::mt19937 rng(11);
+                std::uniform_real_distribution<float> u(-0.2f, 1.2f), tilt(-0.5f, 0.5f);
+                int inside = 0;
+                for (int i = 0; i < 4000; ++i) {
+                    const Vec3 o = base + Vec3(u(rng) * scale, u(rng) * scale, 2.f * scale);
+                    const Vec3 d = normalize(Vec3(tilt(rng), tilt(rng), -1.f));
+                    // The plane z = base.z in double, from the float ray.
+                    const double t = (double(o.z) - double(base.z)) / -double(d.z);
+                    const double px = double(o.x) + t * d.x - base.x, py = double(o.y) + t * d.y - base.y;
+                    const double edge = std::min({px, py, (scale - px - py) / std::sqrt(2.0)});
+                    Hit h;
+                    const bool hit = tracer.intersect(makeRay(o, d), h) && h.prim == 0u;
+                    if (edge > slack) {
+                        ASSERT_TRUE(hit) << i;
+                        ASSERT_NEAR(h.t, t, 16.0 * kUlp * (magnitude + t)) << i;
+                        ++inside;
+                    } else if (edge < -slack) {
+                        ASSERT_FALSE(hit) << i;
+                    }
+                }
+                EXPECT_GT(inside, 300);  // about 11 % of the rays land clearly inside
+            });
+        }
+    }
+}
+
+// Rays that start exactly on a mesh's edges and vertices (as a path vertex does, with a small tmin), and rays
+// through the shared edge of two triangles. Neither caster is watertight (Moeller-Trumbore on v0, e1, e2 here;
+// Embree without RTC_SCENE_FLAG_ROBUST): a ray landing within a few ulps of the shared edge may pass between
+// the two triangles. The test requires a hit wherever the landing point is 16 ulps or more from the edge and
+// counts the leaks closer than that (docs/accel.md has the figures).
+TEST(DegenerateGeometry, RaysOnEdgesAndVertices) {
+    TestScene s;  // a unit square split along x + y = 1, and a floor at z = -1
+    s.addTriangle({0, 0, 0}, {1, 0, 0}, {0, 1, 0});
+    s.addTriangle({1, 0, 0}, {1, 1, 0}, {0, 1, 0});
+    s.addTriangle({-10, -10, -1}, {10, -10, -1}, {-10, 10, -1});
+    s.addTriangle({10, -10, -1}, {10, 10, -1}, {-10, 10, -1});
+    onBothCasters(s, [](const auto& tracer) {
+        std::mt19937 rng(3);
+        std::uniform_real_distribution<float> u(0.f, 1.f), tilt(-0.7f, 0.7f);
+        int throughEdge = 0, leaks = 0;
+        for (int i = 0; i < 20000; ++i) {
+            const float a = u(rng);
+            // On the diagonal (rounded: within an ulp of it), on the outer edges, or a vertex.
+            const Vec3 starts[] = {{a, 1.f - a, 0.f}, {a, 0.f, 0.f}, {1.f, a, 0.f}, {0.f, 0.f, 0.f}, {1.f, 1.f, 0.f}};
+            const Vec3 o = starts[i % 5];
+            const Vec3 down = normalize(Vec3(tilt(rng), tilt(rng), -1.f));
+            Hit h;
+            // Leaving the square downwards with a small tmin: the floor, at the plane's distance.
+            ASSERT_TRUE(tracer.intersect(makeRay(o, down, 1e-4f), h)) << i;
+            ASSERT_GE(h.prim, 2u) << i;
+            ASSERT_NEAR(h.t, 1.0 / -double(down.z), 1e-5) << i;
+            // Leaving upwards: nothing.
+            ASSERT_FALSE(tracer.intersect(makeRay(o, -down, 1e-4f), h)) << i;
+            // From above through the diagonal: the square, not the floor behind it.
+            if (i % 5 == 0 && a > 0.01f && a < 0.99f) {
+                const Vec3 from = o - 2.f * down;
+                ASSERT_TRUE(tracer.intersect(makeRay(from, down), h)) << i;
+                const double t = -double(from.z) / double(down.z);
+                const double x = double(from.x) + t * down.x, y = double(from.y) + t * down.y;
+                const double offEdge = std::fabs(x + y - 1.0) / std::sqrt(2.0);
+                if (h.prim > 1u) {
+                    ++leaks;
+                    ASSERT_LT(offEdge, 16.0 / (1 << 23)) << "passed through the square at " << x << ", " << y;
+                }
+                ++throughEdge;
+            }
+        }
+        std::printf("[ %s ] %d of %d rays through the shared edge passed between its triangles\n",
+                    std::is_same_v<std::decay_t<decltype(tracer)>, BvhTracer> ? "bvh" : "embree", leaks, throughEdge);
+        EXPECT_GT(throughEdge, 3500);
+    });
 }
 
 TEST(RaycastBench, ReplayCountsAgree) {

@@ -27,6 +27,7 @@
 #include <limits>
 #include <random>
 
+#include "../common/temp_dir_test.h"
 #include "core/image.h"
 #include "core/image_ops.h"
 
@@ -154,19 +155,7 @@ std::vector<unsigned char> bigEndianFloats(const std::vector<float>& v) {
     return out;
 }
 
-class ImageFiles : public ::testing::Test {
- protected:
-    void SetUp() override {
-        dir = fs::temp_directory_path() / ("raylab-test-image-" + std::to_string(::getpid()) + "-" +
-                                           ::testing::UnitTest::GetInstance()->current_test_info()->name());
-        fs::remove_all(dir);
-        fs::create_directories(dir);
-    }
-    void TearDown() override { fs::remove_all(dir); }
-    std::string file(const std::string& name) const { return (dir / name).string(); }
-    size_t entries() const { return size_t(std::distance(fs::directory_iterator(dir), fs::directory_iterator())); }
-    fs::path dir;
-};
+using ImageFiles = TempDirTest;
 
 }  // namespace
 

@@ -826,5 +826,86 @@ TEST(BsdfEnergy, ContinuationProbabilityInRange) {
                 0.6f, 1e-6f);
 }
 
+// Extreme parameters inside the domains materialProblem accepts (roughness 0 and 1, Phong exponents 0 and 10^6,
+// IOR 1 and 100, reflectances above 1): every sample and evaluation is finite and non-negative, and the
+// directional albedo stays within the bound of the lobes' reflectances (1 for white ones, else the largest
+// reflectance or their sum), at 4 sigma of its estimate, for wo from normal to grazing (cos 1e-4) on both sides.
+TEST(BsdfEnergy, ExtremeParametersStayFiniteAndBounded) {
+    struct Case {
+        std::string name;
+        Material m;
+        Vec3 kd;
+        float bound;
+    };
+    std::vector<Case> cases;
+    cases.push_back({"diffuseAboveOne", makeDiffuse(Vec3(3.f, 1.f, 0.f)), Vec3(3.f, 1.f, 0.f), 3.f});
+    cases.push_back({"phongExponent0", makePhong(Vec3(0.f), Vec3(1.f), 0.f), Vec3(0.f), 1.f});
+    cases.push_back({"phongExponent1e6", makePhong(Vec3(0.f), Vec3(1.f), 1e6f), Vec3(0.f), 1.f});
+    cases.push_back({"phongAboveOne", makePhong(Vec3(1.5f), Vec3(0.5f), 20.f), Vec3(1.5f), 2.f});
+    cases.push_back({"wardAlpha0", makeWard(Vec3(0.f), Vec3(1.f), 0.f, 0.f), Vec3(0.f), 1.f});
+    cases.push_back({"wardAlpha1", makeWard(Vec3(0.f), Vec3(1.f), 1.f, 1.f), Vec3(0.f), 1.f});
+    cases.push_back({"wardAnisotropic", makeWard(Vec3(0.f), Vec3(1.f), 1e-4f, 1.f), Vec3(0.f), 1.f});
+    for (MicrofacetDistribution d : {MicrofacetDistribution::Beckmann, MicrofacetDistribution::GGX}) {
+        const std::string n = distName(d);
+        cases.push_back({"conductorAlpha0" + n, makeConductor(d, 0.f, 0.f, false), Vec3(0.f), 1.f});
+        cases.push_back({"conductorAlpha1" + n, makeConductor(d, 1.f, 1.f, true), Vec3(0.f), 1.f});
+        Material bright = makeConductor(d, 0.5f, 0.5f, false);
+        bright.specular = Vec3(2.f);
+        cases.push_back({"conductorAboveOne" + n, bright, Vec3(0.f), 2.f});
+        cases.push_back({"roughDielectricIor1" + n, makeRoughDielectric(d, 0.3f, 0.3f, 1.f), Vec3(0.f), 1.f});
+        cases.push_back({"roughDielectricAlpha0" + n, makeRoughDielectric(d, 0.f, 0.f), Vec3(0.f), 1.f});
+        cases.push_back({"roughDielectricAlpha1" + n, makeRoughDielectric(d, 1.f, 1.f), Vec3(0.f), 1.f});
+        cases.push_back({"roughDielectricIor100" + n, makeRoughDielectric(d, 0.2f, 0.2f, 100.f), Vec3(0.f), 1.f});
+        Material coat = makePlastic(Vec3(1.f), 1.f, d);
+        cases.push_back({"plasticAlpha1" + n, coat, Vec3(1.f), 1.f});
+        coat.eta = 1.f;
+        cases.push_back({"plasticIor1" + n, coat, Vec3(1.f), 1.f});
+    }
+    cases.push_back({"smoothPlasticAboveOne", makePlastic(Vec3(2.f), 0.f), Vec3(2.f), 2.f});
+    Material glass;
+    glass.type = BsdfType::Dielectric;
+    glass.eta = 1.f;
+    glass.specular = glass.transmittance = Vec3(1.f);
+    cases.push_back({"glassIor1", glass, Vec3(0.f), 1.f});
+    Material mirror;
+    mirror.type = BsdfType::Mirror;
+    mirror.specular = Vec3(1.f);
+    cases.push_back({"mirror", mirror, Vec3(0.f), 1.f});
+
+    auto finite = [](const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); };
+    auto nonNegative = [](const Vec3& v) { return v.x >= 0.f && v.y >= 0.f && v.z >= 0.f; };
+    const float grazing = 1e-4f;
+    const Vec3 wos[] = {Vec3(0.f, 0.f, 1.f), dirFromAngles(60.f, 30.f), normalize(Vec3(1.f, 0.f, grazing)),
+                        -dirFromAngles(40.f, 250.f), normalize(Vec3(0.f, 1.f, -grazing))};
+    uint32_t seed = 7000;
+    for (const Case& c : cases) {
+        TestRng rng(seed);
+        for (Vec3 wo : wos) {
+            SCOPED_TRACE(c.name + " wo.z " + std::to_string(wo.z));
+            for (int i = 0; i < 4000; ++i) {
+                BsdfSample bs;
+                if (sampleBsdf(c.m, c.kd, wo, rng.next(), rng.next(), rng.next(), TransportMode::Importance, bs)) {
+                    ASSERT_TRUE(finite(bs.wi) && std::fabs(length(bs.wi) - 1.f) < 1e-3f) << i;
+                    ASSERT_TRUE(finite(bs.f) && nonNegative(bs.f)) << i;
+                    ASSERT_TRUE(std::isfinite(bs.pdf) && bs.pdf > 0.f) << i;
+                    ASSERT_TRUE(std::isfinite(bs.pdfRev) && bs.pdfRev >= 0.f) << i;
+                }
+                const Vec3 wi = sampleUniformSphere(rng.next(), rng.next());
+                for (TransportMode mode : {TransportMode::Radiance, TransportMode::Importance}) {
+                    const BsdfEval e = evaluateBsdf(c.m, c.kd, wo, wi, mode);
+                    ASSERT_TRUE(finite(e.f) && nonNegative(e.f)) << i;
+                    ASSERT_TRUE(std::isfinite(e.pdf) && e.pdf >= 0.f && std::isfinite(e.pdfRev) && e.pdfRev >= 0.f)
+                        << i;
+                }
+            }
+            const AlbedoEstimate a = estimateAlbedo(c.m, c.kd, wo, TransportMode::Importance, 40000, seed++);
+            for (int ch = 0; ch < 3; ++ch) {
+                EXPECT_TRUE(std::isfinite(a.sampled[ch]) && std::isfinite(a.uniform[ch])) << ch;
+                EXPECT_LE(a.sampled[ch], c.bound + 4.f * a.sampledErr[ch] + 1e-5f) << ch;
+            }
+        }
+    }
+}
+
 }  // namespace
 }  // namespace rl

@@ -167,6 +167,11 @@ TEST(Cli, BadInputFailsClearly) {
     expectFails("render smallvcm:1 --spp 1 --algo vcm --device cuda", "does not run on --device cuda");
     expectFails("render smallvcm:1 --spp 1 --mis nosuch", "--mis 'nosuch'");
     expectFails("render smallvcm:1 --spp 1 --accel nosuch", "--accel 'nosuch'");
+    // Memory estimated before it is allocated (docs/hardening.md, "Bounded resources").
+    expectFails("render smallvcm:1 --spp 1 --size 64x64 --mapping regeneration-sk --paths-per-frame 2147483000",
+                "24.0 GiB, more than the 4 GiB a frame may allocate");
+    expectFails("render smallvcm:1 --spp 1 --size 8192x8192 --algo vcm", "more than the 8 GiB it may take");
+    expectFails("render smallvcm:1 --spp 1 --algo gll --aa 9", "--aa: must be an integer in [1, 8]");
 }
 
 // `raylab list` prints the catalog: every algorithm and mapping with its devices and kernel configurations.
@@ -225,3 +230,27 @@ TEST(Cli, CudaDeviceRendersOrSaysWhyNot) {
 }
 
 }  // namespace
+
+// The benches' references are cached under every setting that changes them: the same settings reuse the
+// file, another duration or thread count renders a new one beside it (issue: a 0.1 s reference was reused
+// for a 120 s request).
+TEST(Cli, BenchReferencesAreKeyedByTheirSettings) {
+    const fs::path refs = tempDir() / "refs";
+    fs::remove_all(refs);
+    const std::string base =
+        "bench algorithms --scenes smallvcm:1 --algos pt --size 16 --seconds 0.05 --ref-dir " + refs.string();
+    RunResult first = runRaylab(base + " --ref-seconds 0.1 --threads 1");
+    ASSERT_EQ(first.exitCode, 0) << first.output;
+    EXPECT_NE(first.output.find("rendering a 0.1 s vcm reference"), std::string::npos) << first.output;
+    RunResult again = runRaylab(base + " --ref-seconds 0.1 --threads 1");
+    ASSERT_EQ(again.exitCode, 0) << again.output;
+    EXPECT_NE(again.output.find("cached vcm reference"), std::string::npos) << again.output;
+    for (const char* other : {" --ref-seconds 0.2 --threads 1", " --ref-seconds 0.1 --threads 2"}) {
+        RunResult r = runRaylab(base + other);
+        ASSERT_EQ(r.exitCode, 0) << r.output;
+        EXPECT_NE(r.output.find("rendering a"), std::string::npos) << other << "\n" << r.output;
+    }
+    size_t images = 0;
+    for (const auto& e : fs::directory_iterator(refs)) images += e.path().extension() == ".exr";
+    EXPECT_EQ(images, 3u);
+}

@@ -10,6 +10,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include "accel/ray_caster.h"
@@ -117,6 +118,20 @@ VcmParams bidirIterationParams(const VcmParams& base, float baseRadius, float al
     return p;
 }
 
+uint64_t lightCacheCapacity(double vertices, double bytesPerVertex) {
+    const uint64_t capacity = std::max<uint64_t>(1, uint64_t(std::ceil(vertices * kCacheHeadroom)));
+    const double bytes = double(capacity) * bytesPerVertex, gib = double(1u << 30);
+    if (bytes > kLightCacheBudgetBytes) {
+        char line[320];
+        std::snprintf(line, sizeof line,
+                      "the light vertex cache would hold %llu vertices x %.0f B = %.1f GiB, more than the %.0f GiB it "
+                      "may take: lower --size or --max-depth",
+                      (unsigned long long)capacity, bytesPerVertex, bytes / gib, kLightCacheBudgetBytes / gib);
+        throw std::invalid_argument(line);
+    }
+    return capacity;
+}
+
 namespace {
 
 template <class Tracer>
@@ -165,7 +180,7 @@ struct BidirIntegrator : Integrator {
             total += n;
         });
         averageLength = double(total.load()) / kPreparationPaths;
-        capacity = std::max<uint64_t>(1, uint64_t(std::ceil(double(width) * height * averageLength * kCacheHeadroom)));
+        capacity = lightCacheCapacity(double(width) * height * averageLength, sizeof(LightVertex));
         base.lvcConnections = std::max(1u, uint32_t(std::ceil(averageLength)));
     }
 
@@ -251,7 +266,7 @@ struct BidirIntegrator : Integrator {
         });
         pathStart[numPaths] = uint32_t(stored);
         if (is.droppedVertices)
-            capacity = uint64_t(std::ceil(double(produced) * kCacheHeadroom));  // grow, never drop silently
+            capacity = lightCacheCapacity(double(produced), sizeof(LightVertex));  // grow, never drop silently
         grid.setArrivalKeys(arrival.data());
         if (p.useVM) grid.build(gridType, queryMode, positions.data(), uint32_t(stored), p.radius, p.seed, it);
         is.buildSeconds = since(t0);

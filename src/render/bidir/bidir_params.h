@@ -20,6 +20,12 @@ VcmParams bidirIterationParams(const VcmParams& base, float baseRadius, float al
 constexpr uint32_t kLvcPreparationPaths = 10000;  // their iteration key is kLvcPreparationIteration
 // The light vertex cache holds 10 % more than the estimate and grows by 10 % after an overflow.
 constexpr double kCacheHeadroom = 1.1;
+// The most a light vertex cache may take; a capacity beyond it is refused before it is allocated.
+constexpr double kLightCacheBudgetBytes = 8.0 * (1u << 30);
+
+// The capacity for `vertices` expected vertices of `bytesPerVertex` each (with the headroom); throws
+// std::invalid_argument naming the options when it exceeds kLightCacheBudgetBytes.
+uint64_t lightCacheCapacity(double vertices, double bytesPerVertex);
 
 struct BidirTotals {
     uint64_t rays = 0, shadowRays = 0, dropped = 0;

@@ -18,6 +18,19 @@ MappingConfig resolvePtMapping(const MappingConfig& c, uint64_t pixels, uint32_t
     if (!r.pathsPerFrame) r.pathsPerFrame = pixels;
     // Path indices within a frame are 32-bit, kNoPath excluded; slot arrays index with 32 bits too.
     if (r.pathsPerFrame >= (uint64_t(1) << 31)) throw std::invalid_argument("--paths-per-frame must be below 2^31");
+    // Estimated before allocation: 3 floats of results per path, and naive-mk's slots per path.
+    const double bytesPerPath =
+        12.0 + (r.id == Mapping::NaiveMk ? 4.0 * (PathSlots::kWords + ShadowSlots::kWords) : 0.0);
+    if (double(r.pathsPerFrame) * bytesPerPath > kFrameMemoryBudgetBytes) {
+        char line[320];
+        std::snprintf(line, sizeof line,
+                      "%s: %llu paths per frame x %.0f B = %.1f GiB, more than the %.0f GiB a frame may allocate per "
+                      "path: lower --paths-per-frame (default: one per pixel) or --size",
+                      nameOf(r.id), (unsigned long long)r.pathsPerFrame, bytesPerPath,
+                      double(r.pathsPerFrame) * bytesPerPath / double(1u << 30),
+                      kFrameMemoryBudgetBytes / double(1u << 30));
+        throw std::invalid_argument(line);
+    }
     // Path state in two slot arrays (threadsIn / threadsOut), shadow rays and hits.
     const double bytesPerLane = 4.0 * (2 * PathSlots::kWords + ShadowSlots::kWords + HitSlots::kWords);
     r.poolSize = lanePool(r, r.pathsPerFrame, bytesPerLane, "path state", defaultPool);

@@ -58,6 +58,9 @@ MappingConfig resolvePtMapping(const MappingConfig& c, uint64_t pixels, uint32_t
 
 // What a mapping may allocate in per-lane memory (path state, per-lane vertex stores, scratch).
 constexpr double kLaneMemoryBudgetBytes = 2.0 * (1u << 30);
+// What a PT mapping may allocate per path of a frame (path results; naive-mk's path state and shadow rays):
+// checked by resolvePtMapping before anything is allocated.
+constexpr double kFrameMemoryBudgetBytes = 4.0 * (1u << 30);
 
 // The lanes of a pooled mapping, the one rule for all of them: --pool-size (default `defaultPool`: the lanes
 // of the mapping's persistent kernel resident on the device, B::residentLanes; kDefaultPoolSize on the CPU), at

@@ -176,7 +176,10 @@ case("fuzz-ply-empty-element-huge-count.ply", "ply\nformat ascii 1.0\nelement a 
      "no 'vertex' element")
 case("fuzz-xml-shapegroup-instances-itself.xml", '<scene><shape type="shapegroup" id="g"><shape type="cube"/>'
      '<shape type="instance"><ref id="g"/></shape></shape></scene>\n', "contains an instance of itself", 1)
-case("fuzz-image-hdr-huge-size-no-data.hdr", "#?RADIANCE\n\n-Y 32768 +X 32768\n", "truncated HDR data", cmd=REF)
+case("fuzz-image-hdr-huge-size-no-data.hdr", "#?RADIANCE\n\n-Y 8192 +X 8192\n", "truncated HDR data", cmd=REF)
+case("image-hdr-too-large.hdr", "#?RADIANCE\n\n-Y 32768 +X 32768\n", "more than the 134217728", cmd=REF)
+case("image-png-content-is-jpeg.png", b"\xff\xd8\xff\xe0\x00\x10JFIF\x00", "not a PNG file (its content is JPEG)", cmd=REF,
+     binary=True)
 
 with open(os.path.join(HERE, "cases.json"), "w") as f:
     json.dump(cases, f, indent=1)

@@ -57,7 +57,7 @@ struct PathOrderedCache {
             o += in.pathVertices[2 * i];
         }
         pathStart[in.paths] = uint32_t(stored);
-        if (is.droppedVertices) capacity = uint64_t(std::ceil(double(in.produced) * kCacheHeadroom));
+        if (is.droppedVertices) capacity = lightCacheCapacity(double(in.produced), sizeof(LightVertex));
         search.setArrivalKeys(arrival.data());
         if (p.useVM)
             search.build(choice.grid, choice.query, positions.data(), uint32_t(stored), p.radius, p.seed, in.iteration);

@@ -242,7 +242,7 @@ class BidirMappingRunner {
         unsigned long long tot[kNumBidirTotals];
         totals_.download(tot, kNumBidirTotals);
         averageLength_ = double(tot[kTotalPrepared]) / kLvcPreparationPaths;
-        capacity_ = std::max<uint64_t>(1, uint64_t(std::ceil(double(n_) * averageLength_ * kCacheHeadroom)));
+        capacity_ = lightCacheCapacity(double(n_) * averageLength_, sizeof(LightVertex));
         base_.lvcConnections = std::max(1u, uint32_t(std::ceil(averageLength_)));
         staged_.allocate(size_t(capacity_));
     }
