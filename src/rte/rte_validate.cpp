@@ -15,7 +15,23 @@
 namespace rl {
 namespace {
 
-bool sameT(float a, float b) { return fabsf(a - b) <= kRteValidationRelT * maxf(fabsf(a), fabsf(b)); }
+// How far two float ray casters may disagree on t for `r`: relative 1e-4 of t, plus kRteValidationUlps float
+// steps of the coordinates involved (the origin's and the hit point's), in units of |dir|. Far from the
+// origin a float step is large (1e-3 at 10^4) while t may be small (AO rays), so a t-relative tolerance alone
+// fails scenes that are merely translated (issue 12 item 7).
+float tTolerance(const Ray& r, float t) {
+    const float magnitude = maxComponent(vabs(r.origin)) + fabsf(t) * maxComponent(vabs(r.dir));
+    return kRteValidationRelT * fabsf(t) + kRteValidationUlps * 0x1p-23f * magnitude / length(r.dir);
+}
+bool sameT(const Ray& r, float a, float b) { return fabsf(a - b) <= tTolerance(r, maxf(fabsf(a), fabsf(b))); }
+
+// The nearer hit within the tolerance of the ray's interval ends: the other caster may place it just outside
+// and report the next hit or none (Embree's tnear is exclusive, the unit's tmin inclusive: a ray starting
+// exactly on a surface, as at a corner, hits it at t = 0 in the unit only; near tmax either may round across).
+bool atIntervalEnd(const Ray& r, const Hit& h) {
+    const float tol = tTolerance(r, h.t);
+    return h.valid() && (h.t <= r.tmin + tol || h.t >= r.tmax - tol);
+}
 
 // t at which `ray` hits triangle `prim` in [tmin, tmax] by raylab's test, or -1.
 float triangleT(const SceneView& s, uint32_t prim, const Ray& ray) {
@@ -34,9 +50,9 @@ bool sameBits(const Hit& a, const Hit& b) {
 
 // Different primitives at the same t, and the ray really hits both there.
 bool isTie(const SceneView& scene, const Ray& r, const Hit& a, const Hit& b) {
-    if (!a.valid() || !b.valid() || a.prim == b.prim || !sameT(a.t, b.t)) return false;
+    if (!a.valid() || !b.valid() || a.prim == b.prim || !sameT(r, a.t, b.t)) return false;
     float ta = triangleT(scene, a.prim, r), tb = triangleT(scene, b.prim, r);
-    return ta >= 0.f && tb >= 0.f && sameT(ta, a.t) && sameT(tb, b.t);
+    return ta >= 0.f && tb >= 0.f && sameT(r, ta, a.t) && sameT(r, tb, b.t);
 }
 
 std::string describe(const Ray& r, const Hit& e, const Hit& u, const char* name = "embree") {
@@ -76,7 +92,7 @@ RteValidation validateRteRays(const SceneView& scene, const EmbreeTracer& embree
                     if (v.examples.size() < 4) v.examples.push_back(describe(r, ref, u, "reference"));
                 }
                 if (!e.valid() && !u.valid()) continue;
-                if (e.valid() && u.valid() && sameT(e.t, u.t)) {
+                if (e.valid() && u.valid() && sameT(r, e.t, u.t)) {
                     ++v.hits;
                     if (e.prim == u.prim) continue;
                     if (isTie(scene, r, e, u)) {
@@ -89,12 +105,17 @@ RteValidation validateRteRays(const SceneView& scene, const EmbreeTracer& embree
                     ++v.edgeRounding;
                     continue;
                 }
+                if (exact && atIntervalEnd(r, nearer)) {
+                    ++v.intervalRounding;
+                    continue;
+                }
                 ++v.mismatches;
                 if (v.examples.size() < 4) v.examples.push_back(describe(r, e, u));
             }
             std::lock_guard<std::mutex> lock(mutex);
             total.rays += v.rays, total.hits += v.hits, total.ties += v.ties, total.mismatches += v.mismatches;
             total.edgeRounding += v.edgeRounding, total.referenceMismatches += v.referenceMismatches;
+            total.intervalRounding += v.intervalRounding;
             total.referenceTies += v.referenceTies;
             for (std::string& s : v.examples)
                 if (total.examples.size() < 8) total.examples.push_back(std::move(s));

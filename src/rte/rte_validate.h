@@ -1,7 +1,8 @@
 // Ray-by-ray validation of the simulated unit (issue 5 item 4): every recorded
 // ray is cast again by Embree, in parallel after the run, so the simulator loop
 // stays fast. A result matches when both miss, or both hit the same primitive
-// at t within a relative 1e-4. A different primitive at the same t counts as a
+// at t within a relative 1e-4 plus 16 float steps of the coordinates' magnitude (origin and hit point, so
+// that scenes far from the origin validate). A different primitive at the same t counts as a
 // tie when the ray really hits both triangles at that t (raylab's triangle test
 // on the scene's vertices): a shared edge or a coplanar overlap, where either
 // answer is a closest hit. Where the nearer of the two hits lies within 1e-5
@@ -9,9 +10,11 @@
 // intersectTriangle (the unit's arithmetic) may round to different sides: such a
 // ray is counted as edge rounding, provided the unit's result is exactly the
 // reference traversal's (rteIntersect, the same triangle test). Everything else
-// is a mismatch. Independently, every unit result must equal rteIntersect's bit
-// for bit, or be a tie with it (verified as above): reference mismatches check
-// the simulator exactly, up to the order in which it met two equally close triangles.
+// is a mismatch, except where the nearer hit lies within the same tolerance of tmin
+// or tmax and the other caster reports a farther hit or none (Embree's tnear is
+// exclusive, the unit's tmin inclusive): interval rounding, with the same proviso. Independently, every unit result
+// must equal rteIntersect's bit for bit, or be a tie with it (verified as above): reference mismatches check the
+// simulator exactly, up to the order in which it met two equally close triangles.
 #pragma once
 
 #include <cstdint>
@@ -29,11 +32,15 @@ struct RteAccel;
 
 struct RteValidation {
     uint64_t rays = 0, hits = 0, ties = 0, edgeRounding = 0, mismatches = 0;
+    uint64_t intervalRounding = 0;  // the nearer hit at tmin or tmax (within the tolerance), the other past it
     uint64_t referenceMismatches = 0, referenceTies = 0;
     std::vector<std::string> examples;  // the first mismatches, described
 };
 
 constexpr float kRteValidationRelT = 1e-4f, kRteEdgeRounding = 1e-5f;
+// Float steps of the origin's and hit point's coordinates two casters may differ by in t (Moeller-Trumbore's
+// error is a few steps of the magnitudes it subtracts; 16 leaves room, as tests/accel's scale test does).
+constexpr float kRteValidationUlps = 16.f;
 
 // `accel`: the image the unit ran on (for the reference traversal).
 RteValidation validateRteRays(const SceneView& scene, const EmbreeTracer& embree, const RteAccel& accel,

@@ -95,15 +95,17 @@ void runRte(const RteArgs& a) {
     char speed[128];
     std::snprintf(speed, sizeof speed, "%.3g rays/s, %.3g cycles/s (%.2f s)", raysPerHostSecond, cyclesPerHostSecond,
                   simSeconds);
-    std::printf("%s", rteStatsTable(st, cfg,
-                                    {{"Mismatches vs Embree", std::to_string(v.mismatches)},
-                                     {"Ties (same t, both triangles hit)", std::to_string(v.ties)},
-                                     {"Edge rounding (unit = reference traversal)", std::to_string(v.edgeRounding)},
-                                     {"Mismatches vs reference traversal", std::to_string(v.referenceMismatches)},
-                                     {"Ties with the reference traversal", std::to_string(v.referenceTies)},
-                                     {"Image pixels differing from software", std::to_string(differing)},
-                                     {"Simulator speed (host)", speed}})
-                          .c_str());
+    std::printf(
+        "%s", rteStatsTable(st, cfg,
+                            {{"Mismatches vs Embree", std::to_string(v.mismatches)},
+                             {"Ties (same t, both triangles hit)", std::to_string(v.ties)},
+                             {"Edge rounding (unit = reference traversal)", std::to_string(v.edgeRounding)},
+                             {"Interval-end rounding (unit = reference traversal)", std::to_string(v.intervalRounding)},
+                             {"Mismatches vs reference traversal", std::to_string(v.referenceMismatches)},
+                             {"Ties with the reference traversal", std::to_string(v.referenceTies)},
+                             {"Image pixels differing from software", std::to_string(differing)},
+                             {"Simulator speed (host)", speed}})
+                  .c_str());
     for (const std::string& e : v.examples) std::printf("  mismatch: %s\n", e.c_str());
 
     if (!a.json.empty()) {
@@ -111,6 +113,7 @@ void runRte(const RteArgs& a) {
         j["mismatches"] = v.mismatches;
         j["ties"] = v.ties;
         j["edge_rounding"] = v.edgeRounding;
+        j["interval_rounding"] = v.intervalRounding;
         j["reference_mismatches"] = v.referenceMismatches;
         j["reference_ties"] = v.referenceTies;
         j["validated_rays"] = v.rays;

@@ -26,9 +26,40 @@ struct TestScene {
     std::unique_ptr<Scene> scene;
     std::unique_ptr<EmbreeScene> embree;
 };
+// McGuire's Cornell box moved by `offset` in x, y and z (camera too), through a Mitsuba file: far from the
+// origin, coordinates lose resolution that a t-relative tolerance does not see.
+std::unique_ptr<Scene> translatedCornell(float offset) {
+    const std::string obj = std::string(RAYLAB_SHARED_SCENES) + "/cornell-box-mcguire/CornellBox-Original.obj";
+    const std::string o = std::to_string(offset);
+    const std::string path = ::testing::TempDir() + "/cornell_" + std::to_string(int(offset)) + ".xml";
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    std::fprintf(f,
+                 "<scene version=\"3.0.0\">\n"
+                 "  <sensor type=\"perspective\"><float name=\"fov\" value=\"40\"/>\n"
+                 "    <transform name=\"to_world\"><lookat origin=\"%s, %s, %s\" target=\"%s, %s, %s\" "
+                 "up=\"0, 1, 0\"/></transform></sensor>\n"
+                 "  <shape type=\"obj\"><string name=\"filename\" value=\"%s\"/>\n"
+                 "    <transform name=\"to_world\"><translate x=\"%s\" y=\"%s\" z=\"%s\"/></transform></shape>\n"
+                 "</scene>\n",
+                 o.c_str(), std::to_string(offset + 1.f).c_str(), std::to_string(offset + 3.9f).c_str(), o.c_str(),
+                 std::to_string(offset + 1.f).c_str(), o.c_str(), obj.c_str(), o.c_str(), o.c_str(), o.c_str());
+    std::fclose(f);
+    return std::make_unique<Scene>(loadScene(path));
+}
+
 TestScene& testScene(const std::string& which) {
-    static TestScene cornell, sibenik;
-    TestScene& t = which == "cornell" ? cornell : sibenik;
+    static TestScene cornell, sibenik, far1000, far10000;
+    TestScene& t = which == "cornell"   ? cornell
+                   : which == "sibenik" ? sibenik
+                   : which == "far1000" ? far1000
+                                        : far10000;
+    if (!t.scene && which.rfind("far", 0) == 0) {
+        bool quiet = warningsQuiet();
+        warningsQuiet() = true;
+        t.scene = translatedCornell(which == "far1000" ? 1e3f : 1e4f);
+        warningsQuiet() = quiet;
+        t.embree = std::make_unique<EmbreeScene>(t.scene->view());
+    }
     if (!t.scene) {
         bool quiet = warningsQuiet();
         warningsQuiet() = true;
@@ -107,6 +138,29 @@ void everyCombination(const std::string& which, int w, int h) {
 
 TEST(RteWorkload, EveryCombinationMatchesEmbreeCornell) { everyCombination("cornell", 24, 24); }
 TEST(RteWorkload, EveryCombinationMatchesEmbreeSibenik) { everyCombination("sibenik", 16, 16); }
+
+// Far from the origin (issue 12 item 7): AO rays of t about 0.01 start at coordinates of 10^3 and 10^4, where
+// a float step is 6e-5 and 1e-3; Embree and the unit agree within the coordinates' resolution, and the
+// validation's tolerance must scale with it, not with t.
+TEST(RteWorkload, ScenesFarFromTheOriginValidate) {
+    for (const char* which : {"far1000", "far10000"})
+        for (RteAccelKind kind : kKinds) {
+            SCOPED_TRACE(std::string(which) + " " + rteAccelName(kind));
+            SceneView v = viewAt(which, 24, 24);
+            SimRun r = run(v, which, "ao16", kind, RteShader::TailRecursive, false, false);
+            const RteValidation& val = r.validation;
+            EXPECT_EQ(val.mismatches, 0u) << (val.examples.empty() ? "" : val.examples[0]);
+            EXPECT_EQ(val.referenceMismatches, 0u) << (val.examples.empty() ? "" : val.examples[0]);
+            EXPECT_LE(val.edgeRounding, 1 + val.rays / 10000);
+            std::printf("[ %s %s ] %llu rays, %llu hits, edge rounding %llu, interval rounding %llu\n", which,
+                        rteAccelName(kind), (unsigned long long)val.rays, (unsigned long long)val.hits,
+                        (unsigned long long)val.edgeRounding, (unsigned long long)val.intervalRounding);
+            EXPECT_GT(val.hits, 0u);
+            // Interval-end cases are rays whose origin or end lies on a second surface (AO rays from a corner):
+            // measured 16 and 1 of 8656 here; a systematic error would be far more.
+            EXPECT_LT(val.intervalRounding, val.rays / 100);
+        }
+}
 
 // AO depends on the rays only, so both shader models give the software renderer's image.
 TEST(RteWorkload, AoImageEqualsSoftwareInBothShaderModels) {

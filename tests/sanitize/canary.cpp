@@ -12,7 +12,8 @@ int main(int argc, char** argv) {
     const char* mode = argc > 1 ? argv[1] : "";
     if (std::strcmp(mode, "race") == 0) {
         long sum = 0;  // every chunk adds to it unsynchronised
-        rl::parallelFor(1 << 16, [&](int64_t i) { sum += i; }, 16);
+        rl::parallelFor(
+            1 << 16, [&](int64_t i) { sum += i; }, 16);
         std::printf("%ld\n", sum);
     } else if (std::strcmp(mode, "overflow") == 0) {
         std::vector<int> v(10, 1);
