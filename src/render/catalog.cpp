@@ -19,23 +19,23 @@ constexpr uint32_t kernelBits(std::initializer_list<uint32_t> ks) {
 }
 
 constexpr AlgorithmInfo kAlgorithms[] = {
-    {Algorithm::Pt, "pt", "path tracing with next-event estimation and MIS", kCpuAndCuda, false, false},
-    {Algorithm::Eye, "eye", "eye-light preview", kCpuOnly, false, false},
-    {Algorithm::Lt, "lt", "light tracing", kCpuOnly, true, false},
-    {Algorithm::Bpt, "bpt", "bidirectional path tracing", kCpuOnly, true, false},
-    {Algorithm::LvcBpt, "lvc-bpt", "light vertex cache BPT (thesis 4.4.3)", kCpuOnly, true, false},
-    {Algorithm::Ppm, "ppm", "progressive photon mapping", kCpuOnly, true, false},
-    {Algorithm::Sppm, "sppm", "stochastic progressive photon mapping", kCpuOnly, true, false},
-    {Algorithm::Pbpm, "pbpm", "progressive bidirectional photon mapping", kCpuOnly, true, false},
-    {Algorithm::Vcm, "vcm", "vertex connection and merging", kCpuOnly, true, false},
+    {Algorithm::Pt, "pt", "path tracing with next-event estimation and MIS", kCpuAndCuda, false, false, false},
+    {Algorithm::Eye, "eye", "eye-light preview", kCpuOnly, false, false, false},
+    {Algorithm::Lt, "lt", "light tracing", kCpuOnly, true, false, false},
+    {Algorithm::Bpt, "bpt", "bidirectional path tracing", kCpuOnly, true, false, false},
+    {Algorithm::LvcBpt, "lvc-bpt", "light vertex cache BPT (thesis 4.4.3)", kCpuOnly, true, false, false},
+    {Algorithm::Ppm, "ppm", "progressive photon mapping", kCpuOnly, true, false, true},
+    {Algorithm::Sppm, "sppm", "stochastic progressive photon mapping", kCpuOnly, true, false, true},
+    {Algorithm::Pbpm, "pbpm", "progressive bidirectional photon mapping", kCpuOnly, true, false, true},
+    {Algorithm::Vcm, "vcm", "vertex connection and merging", kCpuOnly, true, false, true},
     {Algorithm::Gll, "gll", "global and local VPLs with visibility clustering (thesis chapter 5)", kCpuAndCuda, false,
-     true},
+     true, false},
     {Algorithm::Mrcs, "mrcs", "matrix row-column sampling of clamped VPLs (Hasan et al. 2007)", kCpuAndCuda, false,
-     true},
-    {Algorithm::Vsl, "vsl", "virtual spherical lights (Hasan et al. 2009)", kCpuOnly, false, true},
-    {Algorithm::Vpl, "vpl", "clamped virtual point lights (instant radiosity)", kCpuAndCuda, false, true},
+     true, false},
+    {Algorithm::Vsl, "vsl", "virtual spherical lights (Hasan et al. 2009)", kCpuOnly, false, true, false},
+    {Algorithm::Vpl, "vpl", "clamped virtual point lights (instant radiosity)", kCpuAndCuda, false, true, false},
     {Algorithm::VplKk, "vpl-kk", "clamped VPLs with Kollig-Keller compensation by path tracing", kCpuAndCuda, false,
-     true},
+     true, false},
 };
 
 // StreamingPTmk's fourth configuration splits the ray cast off (thesis line 3781).

@@ -66,6 +66,7 @@ struct AlgorithmInfo {
     uint32_t devices;  // where the reference renderer (no mapping) runs
     bool bidirectional;
     bool manyLight;  // a many-light method of thesis chapter 5 (src/vpl)
+    bool merges;     // merges photons: --radius, --alpha, --photon-grid and --photon-query apply
 };
 
 struct MappingInfo {

@@ -135,6 +135,8 @@ void Loader::parseEmitter(Node n) {
         l.direction = normalize(column(m, 2));
         l.radiance = getColor(n, "intensity", Vec3(1.f));
         float cutoff = getFloat(n, "cutoff_angle", 20.f), beam = getFloat(n, "beam_width", cutoff * 0.75f);
+        if (!(cutoff > 0.f && cutoff < 180.f)) fail(n, "spot cutoff_angle must be in (0, 180) degrees");
+        if (!(beam >= 0.f)) fail(n, "spot beam_width must be >= 0 degrees (above cutoff_angle it is cutoff_angle)");
         l.cosCutoff = cosf(cutoff * kPi / 180.f);
         l.cosFalloffStart = cosf(std::min(beam, cutoff) * kPi / 180.f);
     } else if (type == "directional") {

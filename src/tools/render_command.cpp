@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 #include "core/atomic_file.h"
 #include "core/image.h"
@@ -133,23 +134,32 @@ RenderSettings settingsOf(const RenderOptions& o) {
     return st;
 }
 
+// The catalog's algorithms with a property, as "a, b and c".
+template <class Pred>
+std::string algorithmsWhere(Pred pred) {
+    std::vector<std::string> names;
+    for (const AlgorithmInfo& i : algorithmCatalog())
+        if (pred(i)) names.push_back(i.name);
+    std::string out;
+    for (size_t k = 0; k < names.size(); ++k) out += (k == 0 ? "" : k + 1 == names.size() ? " and " : ", ") + names[k];
+    return out;
+}
+
 // Options that do not apply to the chosen algorithm are refused, not silently ignored.
 void refuseInapplicable(const CLI::App* cmd, const RenderSettings& st) {
     const Algorithm a = algorithmOf(st);
-    const bool merges = a == Algorithm::Ppm || a == Algorithm::Sppm || a == Algorithm::Pbpm || a == Algorithm::Vcm;
-    for (const char* option : {"--radius", "--alpha", "--photon-grid", "--photon-query"})
-        if (cmd->count(option) && !merges)
-            throw std::invalid_argument(std::string(option) +
-                                        " applies to the photon-merging algorithms ppm, sppm, pbpm and vcm, not to "
-                                        "--algo " +
-                                        nameOf(a));
+    if (!info(a).merges)
+        for (const char* option : {"--radius", "--alpha", "--photon-grid", "--photon-query"})
+            if (cmd->count(option))
+                throw std::invalid_argument(std::string(option) + " applies to the photon-merging algorithms " +
+                                            algorithmsWhere([](const AlgorithmInfo& i) { return i.merges; }) +
+                                            ", not to --algo " + nameOf(a));
     if (!info(a).manyLight)
         for (const CLI::Option* option : cmd->get_options())
             if (option->get_group() == kVplOptionsGroup && option->count())
-                throw std::invalid_argument(option->get_name() +
-                                            " applies to the many-light methods (gll, mrcs, vsl, "
-                                            "vpl, vpl-kk), not to --algo " +
-                                            nameOf(a));
+                throw std::invalid_argument(option->get_name() + " applies to the many-light methods " +
+                                            algorithmsWhere([](const AlgorithmInfo& i) { return i.manyLight; }) +
+                                            ", not to --algo " + nameOf(a));
 }
 
 // SIGINT / SIGTERM end the render after the current iteration, and what was rendered is written; a second

@@ -172,6 +172,11 @@ TEST(Cli, BadInputFailsClearly) {
                 "24.0 GiB, more than the 4 GiB a frame may allocate");
     expectFails("render smallvcm:1 --spp 1 --size 8192x8192 --algo vcm", "more than the 8 GiB it may take");
     expectFails("render smallvcm:1 --spp 1 --algo gll --aa 9", "--aa: must be an integer in [1, 8]");
+    // Options of other algorithms are refused, with the algorithms they belong to (from the catalog).
+    expectFails("render smallvcm:1 --spp 1 --radius 0.01",
+                "--radius applies to the photon-merging algorithms ppm, sppm, pbpm and vcm, not to --algo pt");
+    expectFails("render smallvcm:1 --spp 1 --algo bpt --aa 2",
+                "--aa applies to the many-light methods gll, mrcs, vsl, vpl and vpl-kk, not to --algo bpt");
 }
 
 // `raylab list` prints the catalog: every algorithm and mapping with its devices and kernel configurations.

@@ -14,6 +14,7 @@
 #include <stdexcept>
 
 #include "accel/ray_caster.h"
+#include "core/log.h"
 #include "core/parallel.h"
 #include "render/bidir/bidir_params.h"
 #include "render/bidir/vcm_camera.h"
@@ -118,9 +119,16 @@ VcmParams bidirIterationParams(const VcmParams& base, float baseRadius, float al
     return p;
 }
 
-uint64_t lightCacheCapacity(double vertices, double bytesPerVertex) {
+uint64_t lightCacheCapacity(double vertices, double bytesPerVertex, bool afterOverflow) {
     const uint64_t capacity = std::max<uint64_t>(1, uint64_t(std::ceil(vertices * kCacheHeadroom)));
     const double bytes = double(capacity) * bytesPerVertex, gib = double(1u << 30);
+    if (bytes > kLightCacheBudgetBytes && afterOverflow) {
+        // Mid-render: keep the budget and go on dropping the excess (counted in the stats), rather than
+        // throwing away the iterations rendered so far.
+        warn("the light vertex cache stays at its " + std::to_string(int(kLightCacheBudgetBytes / gib)) +
+             " GiB budget; vertices beyond it are dropped and counted");
+        return uint64_t(kLightCacheBudgetBytes / bytesPerVertex);
+    }
     if (bytes > kLightCacheBudgetBytes) {
         char line[320];
         std::snprintf(line, sizeof line,
@@ -266,7 +274,7 @@ struct BidirIntegrator : Integrator {
         });
         pathStart[numPaths] = uint32_t(stored);
         if (is.droppedVertices)
-            capacity = lightCacheCapacity(double(produced), sizeof(LightVertex));  // grow, never drop silently
+            capacity = lightCacheCapacity(double(produced), sizeof(LightVertex), true);  // grow, never drop silently
         grid.setArrivalKeys(arrival.data());
         if (p.useVM) grid.build(gridType, queryMode, positions.data(), uint32_t(stored), p.radius, p.seed, it);
         is.buildSeconds = since(t0);

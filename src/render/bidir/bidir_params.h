@@ -23,9 +23,10 @@ constexpr double kCacheHeadroom = 1.1;
 // The most a light vertex cache may take; a capacity beyond it is refused before it is allocated.
 constexpr double kLightCacheBudgetBytes = 8.0 * (1u << 30);
 
-// The capacity for `vertices` expected vertices of `bytesPerVertex` each (with the headroom); throws
-// std::invalid_argument naming the options when it exceeds kLightCacheBudgetBytes.
-uint64_t lightCacheCapacity(double vertices, double bytesPerVertex);
+// The capacity for `vertices` expected vertices of `bytesPerVertex` each (with the headroom). Beyond
+// kLightCacheBudgetBytes it throws std::invalid_argument naming the options (before the render), or, when
+// growing after an overflow (mid-render), stays at the budget with a warning.
+uint64_t lightCacheCapacity(double vertices, double bytesPerVertex, bool afterOverflow = false);
 
 struct BidirTotals {
     uint64_t rays = 0, shadowRays = 0, dropped = 0;

@@ -105,6 +105,8 @@ case("xml-film-too-many-pixels.xml", xml('<sensor type="perspective">\n<film typ
                                          '<integer name="width" value="60000"/>\n'
                                          '<integer name="height" value="60000"/>\n</film>\n</sensor>\n' + SHAPE),
      "pixels, more than the 67108864", 3)
+case("xml-spot-cutoff.xml", xml('<emitter type="spot">\n<float name="cutoff_angle" value="-5"/>\n</emitter>\n' + SHAPE),
+     "spot cutoff_angle must be in (0, 180) degrees", 2)
 case("xml-max-depth.xml", xml('<integrator type="path">\n<integer name="max_depth" value="-7"/>\n</integrator>\n'
                               + SHAPE), "max_depth must be -1 (unbounded) or in [1, 1048576]", 3)
 case("xml-integer-garbage.xml", xml('<integrator type="path">\n<integer name="max_depth" value="abc"/>\n'

@@ -57,7 +57,7 @@ struct PathOrderedCache {
             o += in.pathVertices[2 * i];
         }
         pathStart[in.paths] = uint32_t(stored);
-        if (is.droppedVertices) capacity = lightCacheCapacity(double(in.produced), sizeof(LightVertex));
+        if (is.droppedVertices) capacity = lightCacheCapacity(double(in.produced), sizeof(LightVertex), true);
         search.setArrivalKeys(arrival.data());
         if (p.useVM)
             search.build(choice.grid, choice.query, positions.data(), uint32_t(stored), p.radius, p.seed, in.iteration);
