@@ -33,6 +33,7 @@ json configJson(const RteConfig& c) {
             {"stackMemoryBytes", c.stackMemoryBytes},
             {"treelets", c.treelets},
             {"treeletBytes", c.treeletBytes},
+            {"treeletQueues", rteTreeletQueuesName(c.treeletQueues)},
             {"rayBytes", c.rayBytes},
             {"resultBytes", c.resultBytes},
             {"rayStateBytes", c.rayStateBytes},
@@ -116,6 +117,9 @@ void loadRteConfig(const std::string& path, RteConfig& c) {
             readCache(value, c.vertexCache, path + ": vertexCache");
         else if (key == "l2Cache")
             readCache(value, c.l2Cache, path + ": l2Cache");
+        else if (key == "treeletQueues")
+            c.treeletQueues = parseRteTreeletQueues(value.is_string() ? value.get<std::string>() : value.dump(),
+                                                    path + ": key \"treeletQueues\"");
 // clang-format off
 #define RL_FIELD(f) else if (key == #f) read(j, #f, c.f, where);
         RL_FIELD(threads)
@@ -160,7 +164,7 @@ void validateRteConfig(const RteConfig& c) {
             throw std::invalid_argument("l2Cache.lineBytes must be at least the L1 line size");
     }
     if (c.memoryBytesPerCycle < 0.0) throw std::invalid_argument("memoryBytesPerCycle must be >= 0");
-    if (c.stackEntryBytes == 0) throw std::invalid_argument("stackEntryBytes must be >= 1");
+    if (c.stackEntryBytes < 4) throw std::invalid_argument("stackEntryBytes must be >= 4 (a node address)");
     if (c.maxStackDepth == 0 || c.maxStackDepth > 47) throw std::invalid_argument("maxStackDepth must be in [1, 47]");
     if (c.treelets && c.treeletBytes == 0) throw std::invalid_argument("treeletBytes must be >= 1");
     if (c.ioBufferPackets == 0) throw std::invalid_argument("ioBufferPackets must be >= 1");
@@ -169,5 +173,12 @@ void validateRteConfig(const RteConfig& c) {
 }
 
 std::string rteConfigJson(const RteConfig& config) { return configJson(config).dump(2); }
+
+const char* rteTreeletQueuesName(RteTreeletQueues q) { return q == RteTreeletQueues::Rays ? "rays" : "packets"; }
+RteTreeletQueues parseRteTreeletQueues(const std::string& name, const std::string& where) {
+    if (name == "rays") return RteTreeletQueues::Rays;
+    if (name == "packets") return RteTreeletQueues::Packets;
+    throw std::invalid_argument(where + ": \"" + name + "\" is not a treelet queue model (rays | packets)");
+}
 
 }  // namespace rl

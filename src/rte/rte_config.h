@@ -14,6 +14,12 @@ struct RteCacheConfig {
     uint32_t lineBytes = 16;  // one fetch of the bus below: 128 bit without L2 (thesis line 2540)
 };
 
+// What waits in a treelet's queue (thesis 3.2.2, line 2628): single rays, each with its own
+// traversal stack, re-formed into packets of one entry node when the treelet is scheduled
+// (the thesis's "it is put into the corresponding treelet's input queue"); or whole 4-ray
+// packets parked with their shared stack (raylab's first model, kept for comparison).
+enum class RteTreeletQueues : uint8_t { Rays, Packets };
+
 struct RteConfig {
     // Fine-grained multithreading: up to 64 threads of 4 rays, switched at no cost (line 2462).
     uint32_t threads = 64;
@@ -32,6 +38,7 @@ struct RteConfig {
     // Treelets (thesis 3.2.2) of this many node bytes, with the lazy scheduler.
     bool treelets = false;
     uint32_t treeletBytes = 32 * 1024;
+    RteTreeletQueues treeletQueues = RteTreeletQueues::Rays;
     // Ray traffic through the IO unit: a ray (origin, direction, tmin, tmax) in, a result out,
     // the ray state buffer entry (closest t, triangle id, barycentrics) when a packet is parked.
     uint32_t rayBytes = 32, resultBytes = 16, rayStateBytes = 16;
@@ -44,6 +51,9 @@ struct RteConfig {
     uint64_t watchdogCycles = 10'000'000;
 
     uint32_t onChipStackEntriesPerThread() const { return stackMemoryBytes / stackEntryBytes / threads; }
+    // One ray's share of a stack entry: the node address and its near/far (4 + 4 + 4 bytes of 36).
+    uint32_t rayStackEntryBytes() const { return 4 + (stackEntryBytes - 4) / kRaysPerEntry; }
+    static constexpr uint32_t kRaysPerEntry = 4;
 };
 
 // Reads the fields present in a JSON object file over `config` (unknown keys are errors).
@@ -51,5 +61,8 @@ void loadRteConfig(const std::string& path, RteConfig& config);
 // Checks ranges (powers of two for cache geometry, non-zero latencies, ...); throws std::invalid_argument.
 void validateRteConfig(const RteConfig& config);
 std::string rteConfigJson(const RteConfig& config);
+const char* rteTreeletQueuesName(RteTreeletQueues q);  // "rays" | "packets"
+// "rays" | "packets"; throws std::invalid_argument naming `where` otherwise.
+RteTreeletQueues parseRteTreeletQueues(const std::string& name, const std::string& where);
 
 }  // namespace rl

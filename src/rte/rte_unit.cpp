@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <queue>
 #include <string>
 #include <tuple>
@@ -54,6 +55,17 @@ struct Lane {
     Hit hit;
     uint32_t tag = 0;
     uint64_t submit = 0;
+    // Ray queues (RteTreeletQueues::Rays): the ray's own stack from earlier packets (index into
+    // Impl::carried; kNoStack: none) and the instance its bottom-tree entries belong to.
+    uint32_t carried = ~0u, instance = 0;
+};
+constexpr uint32_t kNoStack = ~0u;
+
+// One ray's stack entry while it waits in a treelet queue: node and its interval.
+struct RayEntry {
+    uint32_t node = 0;
+    uint8_t bottom = 0;
+    float lo = 0.f, hi = 0.f;
 };
 
 // A stack entry: node and, per ray, the interval inside it (36 bytes in hardware).
@@ -154,7 +166,7 @@ struct RteUnit::Impl {
     uint32_t stackCap;
 
     std::deque<InputRay> input;
-    std::vector<Packet> pool;
+    std::deque<Packet> pool;  // a deque: queueing a ray may add a packet while others are referenced
     std::vector<uint32_t> freePackets;
     std::vector<int32_t> threadPacket;  // -1: idle
     std::vector<uint32_t> idleThreads;
@@ -171,6 +183,12 @@ struct RteUnit::Impl {
     std::vector<uint64_t> parkedRays;
     uint64_t parkedPackets = 0, buffered = 0;
     uint32_t active = 0, rootTreelet = 0;
+    // Ray queues: per node, the queued packet still taking rays that enter there (-1: none);
+    // the rays' own stacks, pooled so that queueing allocates nothing once warm.
+    bool rayQueues;
+    std::vector<int32_t> openPacket;
+    std::vector<std::vector<RayEntry>> carried;
+    std::vector<uint32_t> freeCarried;
 
     Impl(const RteAccel& a, const RteConfig& c, RteMemory* m)
         : accel(a),
@@ -201,6 +219,8 @@ struct RteUnit::Impl {
         parkedRays.assign(numTreelets, 0);
         rootTreelet = treelets ? a.treeletOf[0] : 0;
         active = rootTreelet;
+        rayQueues = treelets && cfg.treeletQueues == RteTreeletQueues::Rays;
+        if (rayQueues) openPacket.assign(a.numNodes, -1);
     }
 
     Packet& packetOf(uint32_t th) { return pool[uint32_t(threadPacket[th])]; }
@@ -254,20 +274,120 @@ struct RteUnit::Impl {
         idleThreads.push_back(th);
         --activeThreads;
     }
-    // The packet is done: results go to the output queue in memory.
+    // The packet's stack is empty: results go to the output queue in memory. With ray queues a
+    // ray whose own stack (from an earlier packet) still holds live entries is queued again instead.
     void finish(uint32_t th) {
         Packet& p = packetOf(th);
-        uint32_t bytes = p.count * cfg.resultBytes;
+        uint32_t done = 0;
+        for (uint32_t i = 0; i < p.count; ++i) {
+            Lane& l = p.lane[i];
+            RayEntry next;
+            if (l.carried != kNoStack && popRay(l, next)) {
+                queueRay(l, next);
+                continue;
+            }
+            finishRay(l);
+            ++done;
+        }
+        retire(th, done);
+    }
+    // The thread is free; the `done` rays' results go to the output queue in memory.
+    void retire(uint32_t th, uint32_t done) {
+        if (done) {
+            uint32_t bytes = done * cfg.resultBytes;
+            memAccess(0, bytes, true, Source::Rays, now);
+            st.rayBytes += bytes;
+        }
+        release(th);
+    }
+    void finishRay(Lane& l) {
+        results.push_back(RteResult{l.tag, l.hit, l.submit, now});
+        st.latencySum += now - l.submit;
+        ++st.rays;
+        st.cycles = now + 1;
+        if (l.carried != kNoStack) freeCarried.push_back(l.carried), l.carried = kNoStack;
+    }
+    // ---- ray queues (thesis 3.2.2) ----
+    // Pops the ray's next live entry from its own stack (entries beyond its closest hit are culled).
+    bool popRay(Lane& l, RayEntry& next) {
+        std::vector<RayEntry>& s = carried[l.carried];
+        while (!s.empty()) {
+            next = s.back();
+            s.pop_back();
+            if (next.lo <= l.tmax) return true;
+        }
+        return false;
+    }
+    uint32_t queuedRayBytes(const Lane& l) const {
+        size_t entries = 1 + (l.carried == kNoStack ? 0 : carried[l.carried].size());
+        return cfg.rayBytes + cfg.rayStateBytes + uint32_t(entries) * cfg.rayStackEntryBytes();
+    }
+    // The ray goes to the queue of the treelet holding `next`: into the open packet of rays
+    // entering at the same node (and instance), else a new one. Its state goes to memory.
+    void queueRay(const Lane& l, const RayEntry& next) {
+        const uint32_t t = accel.treeletOf[next.node];
+        int32_t& open = openPacket[next.node];
+        if (open >= 0) {
+            const Packet& q = pool[uint32_t(open)];
+            if (q.cur.bottom != next.bottom || (next.bottom && q.instance != l.instance)) open = -1;
+        }
+        if (open < 0) {
+            open = int32_t(newPacket());
+            Packet& q = pool[uint32_t(open)];
+            q.count = 0, q.stack.clear(), q.onChip = 0, q.treelet = t, q.instance = l.instance;
+            q.cur = Entry{};
+            q.cur.node = next.node, q.cur.bottom = next.bottom;
+            parked[t].push_back(uint32_t(open));
+            ++parkedPackets, ++st.packetsReformed;
+        }
+        Packet& q = pool[uint32_t(open)];
+        const uint32_t k = q.count++;
+        q.lane[k] = l;
+        for (int a = 0; a < 3; ++a) {
+            q.org[0][a][k] = l.o[a], q.rinv[0][a][k] = l.inv[a];
+            q.org[1][a][k] = l.ob[a], q.rinv[1][a][k] = l.invb[a];
+        }
+        q.tmax[k] = l.tmax;
+        q.cur.lo[k] = next.lo, q.cur.hi[k] = next.hi, q.cur.mask |= uint8_t(1u << k);
+        if (q.count == kRteRaysPerThread) open = -1;
+        ++parkedRays[t], ++st.raysQueued;
+        const uint32_t bytes = queuedRayBytes(l);
         memAccess(0, bytes, true, Source::Rays, now);
         st.rayBytes += bytes;
+    }
+    // A treelet crossing with ray queues: the packet dissolves. Each ray takes its shared-stack
+    // entries into its own stack and is queued at its next node: `e`'s for the rays that enter
+    // it, the top of its own stack for the others (or it is done).
+    void dissolve(uint32_t th, const Entry& e) {
+        Packet& p = packetOf(th);
+        ++st.treeletCrossings;
+        uint32_t done = 0;
         for (uint32_t i = 0; i < p.count; ++i) {
-            const Lane& l = p.lane[i];
-            results.push_back(RteResult{l.tag, l.hit, l.submit, now});
-            st.latencySum += now - l.submit;
+            Lane& l = p.lane[i];
+            if (l.carried == kNoStack) {
+                if (freeCarried.empty()) {
+                    carried.emplace_back().reserve(cfg.maxStackDepth);
+                    l.carried = uint32_t(carried.size() - 1);
+                } else {
+                    l.carried = freeCarried.back(), freeCarried.pop_back();
+                    carried[l.carried].clear();
+                }
+            }
+            std::vector<RayEntry>& s = carried[l.carried];
+            for (const Entry& se : p.stack)
+                if (se.mask >> i & 1) s.push_back({se.node, se.bottom, se.lo[i], se.hi[i]});
+            l.instance = p.instance;
+            RayEntry next;
+            if (e.mask >> i & 1) {
+                queueRay(l, {e.node, e.bottom, e.lo[i], e.hi[i]});
+            } else if (popRay(l, next)) {
+                queueRay(l, next);
+            } else {
+                finishRay(l);
+                ++done;
+            }
         }
-        st.rays += p.count;
-        st.cycles = now + 1;
-        release(th);
+        retire(th, done);
     }
     uint32_t parkedBytes(const Packet& p) const {
         return p.count * (cfg.rayBytes + cfg.rayStateBytes) + uint32_t(p.stack.size() + 1) * cfg.stackEntryBytes;
@@ -291,7 +411,8 @@ struct RteUnit::Impl {
     void continueWith(uint32_t th, const Entry& e) {
         Packet& p = packetOf(th);
         p.cur = e;
-        if (treelets && accel.treeletOf[e.node] != p.treelet) return park(th, accel.treeletOf[e.node]);
+        if (treelets && accel.treeletOf[e.node] != p.treelet)
+            return rayQueues ? dissolve(th, e) : park(th, accel.treeletOf[e.node]);
         fetchNode(th);
     }
     void push(Packet& p, const Entry& e) {
@@ -471,6 +592,7 @@ struct RteUnit::Impl {
             e.lo[i] = l.tmin, e.hi[i] = l.tmax;
         }
         p.instance = p.triFirst;
+        ++st.instanceTransforms;
         continueWith(th, e);
     }
     void completeGeometry(uint32_t th, uint32_t tri) {
@@ -540,16 +662,23 @@ struct RteUnit::Impl {
             Packet& p = pool[id];
             parkedRays[p.treelet] -= p.count;
             --parkedPackets;
-            bytes = parkedBytes(p);
+            bytes = 0;
+            if (rayQueues) {  // the packet re-forms from its rays' states; it takes no more rays
+                if (openPacket[p.cur.node] == int32_t(id)) openPacket[p.cur.node] = -1;
+                for (uint32_t i = 0; i < p.count; ++i) bytes += queuedRayBytes(p.lane[i]);
+            } else {
+                bytes = parkedBytes(p);
+            }
         } else {  // up to 4 new rays from the input queue
             id = newPacket();
             Packet& p = pool[id];
-            p.count = 0, p.stack.clear(), p.onChip = 0, p.treelet = rootTreelet;
+            p.count = 0, p.stack.clear(), p.onChip = 0, p.treelet = rootTreelet, p.instance = 0;
             while (p.count < kRteRaysPerThread && !input.empty()) {
                 const InputRay& r = input.front();
                 Lane& l = p.lane[p.count++];
                 l.o = r.ray.origin, l.d = r.ray.dir, l.inv = safeInverse(r.ray.dir);
                 l.tmin = r.ray.tmin, l.tmax = r.ray.tmax, l.hit = Hit{}, l.tag = r.tag, l.submit = r.submit;
+                l.carried = kNoStack, l.instance = 0;
                 for (int a = 0; a < 3; ++a) p.org[0][a][p.count - 1] = l.o[a], p.rinv[0][a][p.count - 1] = l.inv[a];
                 p.tmax[p.count - 1] = l.tmax;
                 input.pop_front();

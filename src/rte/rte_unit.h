@@ -83,8 +83,10 @@ struct RteStats {
     uint64_t stackSpillBytes = 0;    // written and read back
     uint64_t latencySum = 0;         // per ray: result cycle - submission cycle
     uint64_t queueSwitches = 0, queueSizeAtSwitchSum = 0;  // treelets: rays in the queue switched to
-    uint64_t treeletCrossings = 0;                         // packets parked in another treelet's queue
-    uint64_t traversalSteps = 0, geometryOps = 0;          // pipeline issues
+    uint64_t treeletCrossings = 0;                         // packets whose traversal stopped at a treelet boundary
+    uint64_t raysQueued = 0, packetsReformed = 0;  // ray queues: rays written to a queue, packets re-formed there
+    uint64_t traversalSteps = 0, geometryOps = 0;  // pipeline issues
+    uint64_t instanceTransforms = 0;  // geometry-unit operations that moved rays into an instance (two-level)
     uint64_t traversalIdleCycles = 0, geometryIdleCycles = 0;
     uint64_t maxStackDepth = 0;
     uint64_t cyclesTicked = 0;  // cycles the model processed; advance() skipped the others as idle

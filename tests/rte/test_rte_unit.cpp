@@ -133,14 +133,29 @@ TEST(RteUnit, EveryRayMatchesTheReferenceTraversal) {
     auto scene = loadFile("stanford-bunny/bunny.obj");
     SceneView v = scene->view();
     std::vector<Ray> rays = testRays(v, 3000, 7);
+    // Treelets off, with ray queues (the thesis's), with packets parked whole.
     for (RteAccelKind kind : {RteAccelKind::BKd, RteAccelKind::NodeBvh, RteAccelKind::ChildBvh})
-        for (bool treelets : {false, true})
+        for (int mode = 0; mode < 3; ++mode)
             for (bool l2 : {false, true}) {
+                const bool treelets = mode > 0;
                 RteConfig c = config(treelets, l2);
+                c.treeletQueues = mode == 2 ? RteTreeletQueues::Packets : RteTreeletQueues::Rays;
                 RteAccel a = build(v, kind, treelets, c);
                 SimRun run = simulate(a, c, rays);
-                std::string what = std::string(rteAccelName(kind)) + (treelets ? " treelets" : "") + (l2 ? " L2" : "");
+                std::string what =
+                    std::string(rteAccelName(kind)) +
+                    (treelets ? std::string(" treelets, queues of ") + rteTreeletQueuesName(c.treeletQueues)
+                              : std::string()) +
+                    (l2 ? " L2" : "");
                 expectSameHits(a, rays, run, what);
+                // Ray queues move rays, not packets: every crossing queues rays, which re-form packets.
+                if (mode == 1) {
+                    EXPECT_GE(run.stats.raysQueued, run.stats.treeletCrossings) << what;
+                    EXPECT_GT(run.stats.packetsReformed, 0u) << what;
+                    EXPECT_LE(run.stats.packetsReformed, run.stats.raysQueued) << what;
+                } else {
+                    EXPECT_EQ(run.stats.raysQueued + run.stats.packetsReformed, 0u) << what;
+                }
                 EXPECT_EQ(run.stats.rays, rays.size()) << what;
                 EXPECT_GT(run.stats.cycles, 0u);
                 if (!l2) {
@@ -159,15 +174,19 @@ TEST(RteUnit, TwoLevelHierarchyMatchesTheReferenceTraversal) {
     TwoLevelTestScene scene;
     std::vector<Ray> rays = testRays(scene.flat, 3000, 21);
     for (RteAccelKind kind : {RteAccelKind::BKd, RteAccelKind::NodeBvh, RteAccelKind::ChildBvh})
-        for (bool treelets : {false, true}) {
+        for (int mode = 0; mode < 3; ++mode) {
+            const bool treelets = mode > 0;
             RteConfig c = config(treelets, true);
             c.treeletBytes = 2048;
+            c.treeletQueues = mode == 2 ? RteTreeletQueues::Packets : RteTreeletQueues::Rays;
             RteBuildOptions o;
             o.treeletBytes = treelets ? c.treeletBytes : 0;
             RteAccel a = scene.build(kind, o);
             ASSERT_EQ(a.numInstances, 24u);
             SimRun run = simulate(a, c, rays);
-            std::string what = std::string("two-level ") + rteAccelName(kind) + (treelets ? " treelets" : "");
+            std::string what = std::string("two-level ") + rteAccelName(kind) +
+                               (treelets ? std::string(" treelets, queues of ") + rteTreeletQueuesName(c.treeletQueues)
+                                         : std::string());
             expectSameHits(a, rays, run, what);
             // Some hits are in bottom trees (ids past the world triangles), and their normals are the reference's.
             uint64_t bottomHits = 0;
@@ -189,8 +208,10 @@ TEST(RteUnit, AdvanceEqualsTickingEveryCycle) {
     auto scene = loadFile("cornell-box-mcguire/CornellBox-Original.obj");
     SceneView v = scene->view();
     std::vector<Ray> rays = testRays(v, 400, 3);
-    for (bool treelets : {false, true}) {
+    for (int mode = 0; mode < 3; ++mode) {
+        const bool treelets = mode > 0;
         RteConfig c = config(treelets, true);
+        c.treeletQueues = mode == 2 ? RteTreeletQueues::Packets : RteTreeletQueues::Rays;
         c.treeletBytes = 96;           // the box has ~20 nodes: force several treelets
         c.stackMemoryBytes = 64 * 36;  // one entry per thread: spills
         RteAccel a = build(v, RteAccelKind::BKd, treelets, c);
@@ -205,6 +226,8 @@ TEST(RteUnit, AdvanceEqualsTickingEveryCycle) {
         EXPECT_EQ(f.queueSwitches, s.queueSwitches);
         EXPECT_EQ(f.stackSpillBytes, s.stackSpillBytes);
         EXPECT_EQ(f.traversalIdleCycles, s.traversalIdleCycles);
+        EXPECT_EQ(f.raysQueued, s.raysQueued);
+        EXPECT_EQ(f.rayBytes, s.rayBytes);
         for (size_t i = 0; i < rays.size(); ++i) ASSERT_EQ(fast.results[i].doneCycle, slow.results[i].doneCycle);
         if (treelets) {
             EXPECT_GT(f.queueSwitches, 1u)
