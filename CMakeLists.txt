@@ -191,7 +191,7 @@ endif()
 if(EXISTS ${CMAKE_SOURCE_DIR}/bench/bench_rte_sim.cpp)
   add_executable(bench_rte_sim bench/bench_rte_sim.cpp)
   target_compile_options(bench_rte_sim PRIVATE ${RAYLAB_WARNINGS} ${RAYLAB_ARCH_FLAGS})
-  target_link_libraries(bench_rte_sim PRIVATE raylab_rte)
+  target_link_libraries(bench_rte_sim PRIVATE raylab_rte CLI11::CLI11)
   target_compile_definitions(bench_rte_sim PRIVATE RAYLAB_SHARED_SCENES="${CMAKE_SOURCE_DIR}/../shared/scenes")
 endif()
 

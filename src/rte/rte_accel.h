@@ -60,6 +60,10 @@ constexpr uint32_t kRteDefaultTreeletBytes = 32 * 1024;  // the L1 node cache (t
 constexpr int kRteMaxDepth = 48;                         // build cap, so traversal stacks are bounded
 constexpr int kRteStackSize = 64;
 
+// Which tree a B-KD image is serialized from: its own SAH build over B-KD regions
+// (rte_build.cpp, Woop et al. 2006) or the binned-SAH BVH the other two layouts use.
+enum class RteBkdBuilder : uint32_t { Sah = 0, Bvh = 1 };
+
 struct RteBuildOptions {
     int bins = 16;
     int maxLeafSize = 4;        // larger ranges are split when the SAH finds a plane
@@ -70,6 +74,13 @@ struct RteBuildOptions {
     // Depth cap (<= kRteMaxDepth): deeper ranges become leaves, so a traversal stack of
     // maxDepth - 1 entries suffices (the unit's stack holds RteConfig::maxStackDepth).
     int maxDepth = kRteMaxDepth;
+    // B-KD trees (RteAccelKind::BKd): the builder, and its termination tuned for the unit (docs/rte.md):
+    // a step costs a node fetch, while a leaf's triangles stream through the pipelined geometry unit,
+    // so a step is priced at two triangle tests (of 0.5-3, the best Sibenik and Sponza throughput).
+    RteBkdBuilder bkdBuilder = RteBkdBuilder::Sah;
+    int bkdMaxLeafSize = 1;        // larger ranges are split when the B-KD SAH finds a cheaper plane
+    int bkdMaxSahLeafSize = 16;    // ranges up to this size become leaves when splitting is not cheaper
+    float bkdTraversalCost = 2.f;  // one traversal step relative to one triangle test
 };
 
 // The build options a unit with `config` needs: its treelet budget (when treelets are on) and a
@@ -116,6 +127,17 @@ RteTree buildRteTree(const SceneView& scene, const RteBuildOptions& options = {}
 // The same over arbitrary item boxes; items flagged in `alone` become single-item leaves.
 RteTree buildRteTreeFromBoxes(const std::vector<Vec3>& lo, const std::vector<Vec3>& hi,
                               const std::vector<uint8_t>& alone, const RteBuildOptions& options = {});
+// B-KD SAH (Woop et al. 2006): a child's cost is the area of the parent's region clipped to the
+// child's interval along the split axis, the region B-KD traversal clips the ray to. Node boxes are
+// tight, so the tree also serializes as a valid Node / Child BVH.
+RteTree buildRteBkdTree(const SceneView& scene, const RteBuildOptions& options = {});
+RteTree buildRteBkdTreeFromBoxes(const std::vector<Vec3>& lo, const std::vector<Vec3>& hi,
+                                 const std::vector<uint8_t>& alone, const RteBuildOptions& options = {});
+// The tree `kind` is serialized from: buildRteBkdTree for B-KD with RteBkdBuilder::Sah, else buildRteTree.
+RteTree buildRteTreeFor(const SceneView& scene, RteAccelKind kind, const RteBuildOptions& options = {});
+// Expected cost of `tree` traversed as a B-KD tree: sum over inner nodes of traversalCost x area of
+// the node's B-KD region, plus over leaves of triangles x area, over the root box's area.
+double rteBkdSahCost(const RteTree& tree, float traversalCost = 1.f);
 // Lays `tree` out as `kind`, with treelets when options.treeletBytes > 0.
 RteAccel serializeRte(const RteTree& tree, const SceneView& scene, RteAccelKind kind,
                       const RteBuildOptions& options = {});
@@ -136,9 +158,10 @@ struct RteInstanceRecord {
 RteAccel serializeRteParts(const std::vector<RteLayoutPart>& parts, const std::vector<RteInstanceRecord>& instances,
                            RteAccelKind kind, const RteBuildOptions& options = {});
 inline RteAccel buildRteAccel(const SceneView& scene, RteAccelKind kind, const RteBuildOptions& options = {}) {
-    return serializeRte(buildRteTree(scene, options), scene, kind, options);
+    return serializeRte(buildRteTreeFor(scene, kind, options), scene, kind, options);
 }
 const char* rteAccelName(RteAccelKind kind);
+const char* rteBkdBuilderName(RteBkdBuilder builder);  // "sah", "bvh"
 
 // Little-endian field access into an image.
 inline uint32_t rteLoadU32(const uint8_t* bytes, uint32_t addr) {

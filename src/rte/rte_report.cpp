@@ -57,6 +57,7 @@ nlohmann::json rteStatsJson(const RteStats& s, const RteConfig& c) {
     j["memory_bytes"] = s.memoryBytes;
     j["traversal_steps"] = s.traversalSteps;
     j["geometry_ops"] = s.geometryOps;
+    j["instance_transforms"] = s.instanceTransforms;
     j["traversal_idle_cycles"] = s.traversalIdleCycles;
     j["geometry_idle_cycles"] = s.geometryIdleCycles;
     auto cache = [](const RteCacheStats& x) {
@@ -101,6 +102,7 @@ std::string rteStatsTable(const RteStats& s, const RteConfig& c,
     rows.push_back({"Rays", std::to_string(s.rays)});
     rows.push_back({"Cycles", std::to_string(s.cycles)});
     rows.push_back({"Stack spill [bytes]", std::to_string(s.stackSpillBytes)});
+    rows.push_back({"Instance transforms (packets)", std::to_string(s.instanceTransforms)});
     rows.insert(rows.end(), extraRows.begin(), extraRows.end());
     size_t width = 0;
     for (auto& r : rows) width = std::max(width, r.first.size());

@@ -7,6 +7,7 @@
 
 #include "accel/embree_tracer.h"
 #include "render/settings.h"
+#include "rte/rte_two_level.h"
 
 namespace rl {
 
@@ -21,6 +22,8 @@ double secondsSince(std::chrono::steady_clock::time_point t) {
 RteSimulationResult simulateRte(const Scene& scene, const RteSimulationOptions& o) {
     if (o.workload != "ao16" && o.workload != "pt")
         throw std::invalid_argument("--workload '" + o.workload + "': expected ao16 or pt");
+    if (o.instances != "auto" && o.instances != "flatten")
+        throw std::invalid_argument("--instances '" + o.instances + "': expected auto or flatten");
     validateRteConfig(o.config);
     const SceneView view = scene.view();
     if (view.numSpheres > 0)
@@ -34,8 +37,19 @@ RteSimulationResult simulateRte(const Scene& scene, const RteSimulationOptions& 
 
     RteSimulationResult r;
     auto t0 = std::chrono::steady_clock::now();
-    const RteAccel accel = buildRteAccel(view, o.accel, rteBuildOptionsFor(o.config));
+    RteBuildOptions bo = rteBuildOptionsFor(o.config);
+    bo.bkdBuilder = o.bkdBuilder;
+    RteAccel accel;
+    r.twoLevel = o.instances == "auto" && rteSceneHasInstancing(scene);
+    if (r.twoLevel) {
+        RteSceneTwoLevel two = buildRteSceneTwoLevel(scene, o.accel, bo);
+        accel = std::move(two.accel);
+        r.bottomTrees = two.bottomTrees, r.worldTriangles = two.worldTriangles;
+    } else {
+        accel = buildRteAccel(view, o.accel, bo);
+    }
     r.buildSeconds = secondsSince(t0);
+    r.instances = accel.numInstances, r.imageTriangles = accel.numTriangles;
 
     std::unique_ptr<RteShadingWorkload> workload = makeRteWorkload(o.workload, view, wo);
     RteUnit unit(accel, o.config);
@@ -52,6 +66,7 @@ RteSimulationResult simulateRte(const Scene& scene, const RteSimulationOptions& 
     r.treelets = accel.treeletBytes.size();
     r.droppedContributions = workload->droppedContributions();
     r.maxDepth = wo.maxDepth;
+    if (o.keepRays) r.rays = workload->rays(), r.hits = workload->hits();
     if (!o.validate) return r;
 
     // Every ray against Embree; the image against the same shading with an immediate ray caster.

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "core/image.h"
 #include "rte/rte_accel.h"
@@ -21,7 +22,8 @@ namespace rl {
 struct RteSimulationOptions {
     std::string workload = "ao16";  // ao16 | pt
     RteAccelKind accel = RteAccelKind::BKd;
-    RteConfig config;  // the thesis's unit by default (rte_config.h)
+    RteBkdBuilder bkdBuilder = RteBkdBuilder::Sah;  // B-KD only: its own SAH tree or the BVH's (rte_accel.h)
+    RteConfig config;                               // the thesis's unit by default (rte_config.h)
     // Shader, seed, spp, AO radius; pt's maxDepth 0: the scene's, else kDefaultMaxDepth (as `raylab render`).
     RteWorkloadOptions workloadOptions = [] {
         RteWorkloadOptions w;
@@ -29,6 +31,10 @@ struct RteSimulationOptions {
         return w;
     }();
     bool validate = true;
+    // auto: the two-level hierarchy (thesis line 2452, rte_two_level.h) when some mesh is placed more than
+    // once; flatten: one tree over the flattened scene. Both report the flattened view's triangle ids.
+    std::string instances = "auto";
+    bool keepRays = false;  // copy every ray and the unit's hit into the result (tests)
 };
 
 struct RteSimulationResult {
@@ -39,6 +45,11 @@ struct RteSimulationResult {
     uint32_t width = 0, height = 0, triangles = 0;
     uint64_t accelNodes = 0, accelBytes = 0, treelets = 0, droppedContributions = 0;
     uint32_t maxDepth = 0;
+    bool twoLevel = false;
+    uint32_t instances = 0, bottomTrees = 0, worldTriangles = 0;  // two-level only
+    uint64_t imageTriangles = 0;                                  // triangle records in the image
+    std::vector<Ray> rays;                                        // keepRays: by ray id
+    std::vector<Hit> hits;
     double buildSeconds = 0, simSeconds = 0, validateSeconds = 0;  // host time
     bool valid() const {
         return validation.mismatches == 0 && validation.referenceMismatches == 0 && differingPixels == 0;

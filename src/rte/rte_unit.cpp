@@ -1,6 +1,9 @@
-// The RTE cycle model (rte_unit.h). One tick is one clock cycle, in this order:
-//   1. the traversal and geometry pipelines retire what entered them `latency` cycles ago
-//      (the functional step happens here, on the node / triangle bytes the caches delivered);
+// The RTE cycle model (rte_unit.h), its timing half: what each packet's traversal
+// does (which nodes, leaves, pushes and pops) is recorded once by the tracer of
+// rte_packet.h when the packet's rays are fixed, and replayed here against the
+// caches, pipelines, stack memory and queues. One tick is one clock cycle, in this order:
+//   1. the traversal and geometry pipelines retire what entered them `latency` cycles ago,
+//      and the thread goes on with its packet's next recorded operation;
 //   2. threads whose memory request (rays, a spilled stack entry) completed fetch their next node;
 //   3. the IO unit hands one packet of up to 4 rays to an idle thread;
 //   4. each pipeline accepts one thread whose data has arrived (oldest first).
@@ -9,16 +12,21 @@
 #include "rte/rte_unit.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
-#include <deque>
+#include <exception>
+#include <functional>
+#include <mutex>
 #include <queue>
 #include <string>
+#include <thread>
 #include <tuple>
+#include <utility>
 
-#include "accel/bvh.h"  // intersectTriangle: the same test as raylab's BVH and rteIntersect
 #include "rte/rte_accel.h"
 #include "rte/rte_cache.h"
-#include "rte/rte_traverse.h"  // rteSlabTest, kRteWiden: the reference traversal's arithmetic
+#include "rte/rte_packet.h"    // the functional half: a packet's traversal, recorded
+#include "rte/rte_traverse.h"  // kRteWiden: the reference traversal's arithmetic
 
 namespace rl {
 
@@ -32,34 +40,15 @@ uint64_t RteLatencyMemory::access(const RteMemoryRequest& request, uint64_t cycl
 namespace {
 
 namespace hd = rte_header;
-namespace nd = rte_node;
+using rte_detail::Entry;
+using rte_detail::kNoStack;
+using rte_detail::Lane;
+using rte_detail::Op;
+using rte_detail::Packet;
+using rte_detail::TraceOp;
 constexpr float kWiden = kRteWiden;  // as rte_traverse.cpp: the same hits
 constexpr uint64_t kNever = ~uint64_t(0);
 using Source = RteMemoryRequest::Source;
-
-Vec3 safeInverse(const Vec3& d) {
-    Vec3 inv;
-    for (int a = 0; a < 3; ++a) {
-        float da = d[a];
-        if (fabsf(da) < 1e-20f) da = da < 0.f ? -1e-20f : 1e-20f;
-        inv[a] = 1.f / da;
-    }
-    return inv;
-}
-
-// One ray of a packet: its registers and its ray state buffer entry (closest t, id, barycentrics).
-struct Lane {
-    Vec3 o, d, inv;     // world space
-    Vec3 ob, db, invb;  // the current instance's object space (two-level)
-    float tmin = 0.f, tmax = 0.f;
-    Hit hit;
-    uint32_t tag = 0;
-    uint64_t submit = 0;
-    // Ray queues (RteTreeletQueues::Rays): the ray's own stack from earlier packets (index into
-    // Impl::carried; kNoStack: none) and the instance its bottom-tree entries belong to.
-    uint32_t carried = ~0u, instance = 0;
-};
-constexpr uint32_t kNoStack = ~0u;
 
 // One ray's stack entry while it waits in a treelet queue: node and its interval.
 struct RayEntry {
@@ -68,29 +57,13 @@ struct RayEntry {
     float lo = 0.f, hi = 0.f;
 };
 
-// A stack entry: node and, per ray, the interval inside it (36 bytes in hardware).
-struct Entry {
-    uint32_t node = 0;
-    uint8_t mask = 0;    // rays that visit the node
-    uint8_t bottom = 0;  // inside a bottom tree
-    float lo[kRteRaysPerThread] = {}, hi[kRteRaysPerThread] = {};
-};
-
-struct Packet {
-    Lane lane[kRteRaysPerThread];
-    // The B-KD step's operands across the 4 rays (level 0 world, 1 bottom tree), so the
-    // slab clip of a node is a branch-free loop over the lanes.
-    float org[2][3][kRteRaysPerThread] = {}, rinv[2][3][kRteRaysPerThread] = {};
-    float tmax[kRteRaysPerThread] = {};
-    uint32_t count = 0;
-    Entry cur;
-    std::vector<Entry> stack;  // bottom ... top; the top `onChip` entries are in stack memory
-    uint32_t onChip = 0;
+// What the clock knows of a packet: where it is in its recorded traversal, its stack as the
+// on-chip memory sees it, the leaf the geometry unit works on, the queue it waits in.
+struct PacketTiming {
+    uint32_t cursor = 0;  // next op of Packet::ops
+    uint32_t stackSize = 0, onChip = 0;
     uint32_t treelet = 0;
-    uint32_t instance = 0;  // the instance whose bottom tree the rays are in
-    // The leaf being processed by the geometry unit.
-    uint32_t triFirst = 0, triCount = 0, triIssued = 0, triInFlight = 0;
-    uint8_t geomMask = 0;
+    uint32_t leafFirst = 0, leafCount = 0, issued = 0, inFlight = 0;
     bool instanceOp = false;
 };
 
@@ -103,7 +76,8 @@ struct InputRay {
 using Wait = std::tuple<uint64_t, uint64_t, uint32_t>;  // (cycle, sequence, thread): oldest first
 using WaitQueue = std::priority_queue<Wait, std::vector<Wait>, std::greater<Wait>>;
 
-// Fixed-capacity FIFO: no allocation while the clock runs.
+// FIFO on a power-of-two ring that grows; push_front for rays spawned by shading. Unlike
+// std::deque it allocates nothing once grown.
 template <class T>
 struct Ring {
     std::vector<T> buf;
@@ -111,14 +85,26 @@ struct Ring {
     void init(size_t capacity) {
         size_t c = 1;
         while (c < capacity) c <<= 1;
-        buf.assign(c, T{}), mask = c - 1;
+        buf.assign(c, T{}), mask = c - 1, head = count = 0;
     }
     bool empty() const { return count == 0; }
     size_t size() const { return count; }
     bool full() const { return count == buf.size(); }
     const T& front() const { return buf[head]; }
     void pop() { head = (head + 1) & mask, --count; }
-    void push(const T& x) { buf[(head + count++) & mask] = x; }
+    void grow() {
+        std::vector<T> next(std::max<size_t>(2 * buf.size(), 16));
+        for (size_t i = 0; i < count; ++i) next[i] = buf[(head + i) & mask];
+        buf.swap(next), head = 0, mask = buf.size() - 1;
+    }
+    void push(const T& x) {
+        if (full()) grow();
+        buf[(head + count++) & mask] = x;
+    }
+    void pushFront(const T& x) {
+        if (full()) grow();
+        head = (head + mask) & mask, buf[head] = x, ++count;
+    }
 };
 
 // Threads waiting for a pipeline: those whose data is there, oldest first, and those
@@ -144,7 +130,7 @@ struct ReadyQueue {
 
 struct InFlight {
     uint64_t done;
-    uint32_t thread, triangle;
+    uint32_t thread;
 };
 struct Buffered {
     uint32_t packet;
@@ -153,9 +139,77 @@ struct Buffered {
 
 }  // namespace
 
+// Traces packets on a host thread of its own, ahead of the clock (rte_packet.h): the clock
+// queues a packet when its rays are fixed (the IO unit reads it) and needs its trace a memory
+// latency later, when a thread takes it. Whoever comes first traces it, so the clock never
+// waits on a busy worker; results do not depend on who did.
+class TraceWorker {
+ public:
+    using Trace = std::function<void(Packet&)>;
+    explicit TraceWorker(Trace trace) : trace_(std::move(trace)), thread_([this] { loop(); }) {}
+    ~TraceWorker() {
+        stop_.store(true);
+        pushed_.fetch_add(1);
+        pushed_.notify_one();
+        thread_.join();
+    }
+    void submit(Packet* p) {
+        p->traceState.store(kQueued, std::memory_order_relaxed);
+        std::lock_guard<std::mutex> lock(mutex_);
+        jobs_.push(p);
+        pushed_.fetch_add(1, std::memory_order_release);
+        pushed_.notify_one();
+    }
+    // The trace of `p` is complete when this returns; rethrows what the tracer threw.
+    void wait(Packet& p) {
+        if (claim(p)) run(p);
+        for (int spins = 0; p.traceState.load(std::memory_order_acquire) != kDone; ++spins)
+            if (spins > 64) std::this_thread::yield();
+        if (p.traceError) std::rethrow_exception(std::exchange(p.traceError, nullptr));
+    }
+
+ private:
+    static constexpr uint32_t kQueued = 0, kTracing = 1, kDone = 2;
+    Trace trace_;
+    std::mutex mutex_;
+    Ring<Packet*> jobs_;
+    std::atomic<uint64_t> pushed_{0};
+    std::atomic<bool> stop_{false};
+    std::thread thread_;
+
+    static bool claim(Packet& p) {
+        uint32_t expected = kQueued;
+        return p.traceState.compare_exchange_strong(expected, kTracing, std::memory_order_acq_rel);
+    }
+    void run(Packet& p) {
+        try {
+            trace_(p);
+        } catch (...) {
+            p.traceError = std::current_exception();
+        }
+        p.traceState.store(kDone, std::memory_order_release);
+    }
+    void loop() {
+        uint64_t seen = 0;
+        while (!stop_.load()) {
+            Packet* p = nullptr;
+            {
+                std::lock_guard<std::mutex> lock(mutex_);
+                if (!jobs_.empty()) p = jobs_.front(), jobs_.pop();
+            }
+            if (p) {
+                if (claim(*p)) run(*p);
+                continue;
+            }
+            uint64_t now = pushed_.load(std::memory_order_acquire);
+            if (now == seen) pushed_.wait(now);
+            seen = pushed_.load();
+        }
+    }
+};
+
 struct RteUnit::Impl {
     const RteAccel& accel;
-    const uint8_t* img;
     RteConfig cfg;
     RteLatencyMemory ownMemory;
     RteMemory* memory;
@@ -165,8 +219,9 @@ struct RteUnit::Impl {
     bool progressed = false;
     uint32_t stackCap;
 
-    std::deque<InputRay> input;
-    std::deque<Packet> pool;  // a deque: queueing a ray may add a packet while others are referenced
+    Ring<InputRay> input;
+    std::vector<std::unique_ptr<Packet>> pool;  // stable addresses: the trace worker holds them
+    std::vector<PacketTiming> timing;           // per packet, the clock's side
     std::vector<uint32_t> freePackets;
     std::vector<int32_t> threadPacket;  // -1: idle
     std::vector<uint32_t> idleThreads;
@@ -179,7 +234,7 @@ struct RteUnit::Impl {
 
     // Treelet queues of parked packets; the root treelet's queue also includes the input queue.
     bool treelets;
-    std::vector<std::deque<uint32_t>> parked;
+    std::vector<Ring<uint32_t>> parked;
     std::vector<uint64_t> parkedRays;
     uint64_t parkedPackets = 0, buffered = 0;
     uint32_t active = 0, rootTreelet = 0;
@@ -189,10 +244,10 @@ struct RteUnit::Impl {
     std::vector<int32_t> openPacket;
     std::vector<std::vector<RayEntry>> carried;
     std::vector<uint32_t> freeCarried;
+    std::unique_ptr<TraceWorker> worker;  // null: packets are traced on the clock's thread
 
-    Impl(const RteAccel& a, const RteConfig& c, RteMemory* m)
+    Impl(const RteAccel& a, const RteConfig& c, RteMemory* m, bool traceThread)
         : accel(a),
-          img(a.bytes.data()),
           cfg(c),
           ownMemory(c.memoryLatency, c.memoryBytesPerCycle),
           memory(m ? m : &ownMemory),
@@ -200,7 +255,7 @@ struct RteUnit::Impl {
           vertexL1(c.vertexCache),
           l2(c.l2 ? c.l2Cache : RteCacheConfig{64, 1, 64}) {
         validateRteConfig(cfg);
-        if (a.bytes.size() < hd::kSize || rteLoadU32(img, hd::kMagicOff) != hd::kMagic || a.numNodes == 0)
+        if (a.bytes.size() < hd::kSize || rteLoadU32(a.bytes.data(), hd::kMagicOff) != hd::kMagic || a.numNodes == 0)
             throw std::invalid_argument("RteUnit: not an RTE memory image (rte_accel.h)");
         if (uint32_t(std::max(a.depth, 1) - 1) > cfg.maxStackDepth)
             throw std::invalid_argument("RteUnit: the tree is " + std::to_string(a.depth) +
@@ -210,20 +265,28 @@ struct RteUnit::Impl {
         stackCap = cfg.onChipStackEntriesPerThread();
         threadPacket.assign(cfg.threads, -1);
         for (uint32_t t = cfg.threads; t-- > 0;) idleThreads.push_back(t);
+        input.init(1024);
         travReady.now.init(cfg.threads), geomReady.now.init(cfg.threads);
         travPipe.init(cfg.traversalLatency + 1), geomPipe.init(cfg.geometryLatency + 1);
         ioBuffer.init(cfg.ioBufferPackets);
         treelets = cfg.treelets && !a.treeletBytes.empty();
         size_t numTreelets = treelets ? a.treeletBytes.size() : 1;
         parked.resize(numTreelets);
+        for (Ring<uint32_t>& q : parked) q.init(4);
         parkedRays.assign(numTreelets, 0);
         rootTreelet = treelets ? a.treeletOf[0] : 0;
         active = rootTreelet;
         rayQueues = treelets && cfg.treeletQueues == RteTreeletQueues::Rays;
         if (rayQueues) openPacket.assign(a.numNodes, -1);
+        if (traceThread && std::thread::hardware_concurrency() > 1)
+            worker = std::make_unique<TraceWorker>([this](Packet& p) { trace(p); });
     }
 
-    Packet& packetOf(uint32_t th) { return pool[uint32_t(threadPacket[th])]; }
+    void trace(Packet& p) const {
+        rte_detail::tracePacket(accel, treelets ? accel.treeletOf.data() : nullptr, rayQueues, cfg.maxStackDepth, p);
+    }
+    Packet& packetOf(uint32_t th) { return *pool[uint32_t(threadPacket[th])]; }
+    PacketTiming& timingOf(uint32_t th) { return timing[uint32_t(threadPacket[th])]; }
 
     // ---- memory hierarchy ----
     uint64_t memAccess(uint64_t addr, uint32_t bytes, bool write, Source src, uint64_t cycle) {
@@ -252,27 +315,82 @@ struct RteUnit::Impl {
         return ready;
     }
 
-    // ---- thread scheduling ----
-    void fetchNode(uint32_t th) {
-        Packet& p = packetOf(th);
-        const uint32_t addr = accel.nodeAddress(p.cur.node);
-        __builtin_prefetch(img + addr);  // host-side: the functional step reads it when the pipeline retires
-        uint64_t ready = readL1(nodeL1, st.nodeL1, false, addr, accel.nodeSize);
+    // ---- thread scheduling: replaying the packet's recorded traversal ----
+    void fetchNode(uint32_t th, uint32_t node) {
+        uint64_t ready = readL1(nodeL1, st.nodeL1, false, accel.nodeAddress(node), accel.nodeSize);
         travReady.push(ready, now, seq++, th);
     }
-    void fetchTriangle(uint32_t th, uint64_t notBefore) {
-        Packet& p = packetOf(th);
-        uint32_t addr = p.instanceOp ? accel.instAddress(p.triFirst) : accel.triAddress(p.triFirst + p.triIssued);
-        uint32_t bytes = p.instanceOp ? kRteInstanceSize : kRteTriSize;
-        __builtin_prefetch(img + addr), __builtin_prefetch(img + addr + bytes - 1);
+    void fetchRecord(uint32_t th, uint64_t notBefore) {
+        const PacketTiming& t = timingOf(th);
+        uint32_t addr = t.instanceOp ? accel.instAddress(t.leafFirst) : accel.triAddress(t.leafFirst + t.issued);
+        uint32_t bytes = t.instanceOp ? kRteInstanceSize : kRteTriSize;
         uint64_t ready = readL1(vertexL1, st.vertexL1, true, addr, bytes);
         geomReady.push(std::max(ready, notBefore), now, seq++, th);
+    }
+    // Runs the packet's ops up to the next one that takes a unit, memory or a queue.
+    void step(uint32_t th) {
+        const Packet& p = packetOf(th);
+        PacketTiming& t = timingOf(th);
+        for (;;) {
+            const TraceOp& op = p.ops[t.cursor];
+            switch (op.op) {
+                case Op::Push:  // the bottom-most on-chip entry (or this one, without stack memory) goes to memory
+                    if (t.onChip < stackCap) {
+                        ++t.onChip;
+                    } else {
+                        memAccess(0, cfg.stackEntryBytes, true, Source::Stack, now);
+                        st.stackSpillBytes += cfg.stackEntryBytes;
+                    }
+                    ++t.stackSize, ++t.cursor;
+                    st.maxStackDepth = std::max<uint64_t>(st.maxStackDepth, t.stackSize);
+                    continue;
+                case Op::Pop:
+                    if (t.onChip == 0) {  // the top entry was spilled: read it back, then pop
+                        uint64_t ready = memAccess(0, cfg.stackEntryBytes, false, Source::Stack, now);
+                        st.stackSpillBytes += cfg.stackEntryBytes;
+                        wake.emplace(ready, seq++, th);
+                        return;
+                    }
+                    --t.onChip, --t.stackSize, ++t.cursor;
+                    continue;
+                case Op::Node:
+                    ++t.cursor;
+                    return fetchNode(th, op.a);
+                case Op::Leaf:
+                    ++t.cursor;
+                    t.instanceOp = op.instance, t.leafFirst = op.a, t.leafCount = op.b, t.issued = t.inFlight = 0;
+                    return fetchRecord(th, now);
+                case Op::Park:
+                    ++t.cursor;
+                    return park(th, op.a);
+                case Op::Cross:
+                    return dissolve(th);
+                case Op::End:
+                    return finish(th);
+            }
+        }
     }
     void release(uint32_t th) {
         freePackets.push_back(uint32_t(threadPacket[th]));
         threadPacket[th] = -1;
         idleThreads.push_back(th);
         --activeThreads;
+    }
+    // The thread is free; the `done` rays' results go to the output queue in memory.
+    void retire(uint32_t th, uint32_t done) {
+        if (done) {
+            uint32_t bytes = done * cfg.resultBytes;
+            memAccess(0, bytes, true, Source::Rays, now);
+            st.rayBytes += bytes;
+        }
+        release(th);
+    }
+    void finishRay(Lane& l) {
+        results.push_back(RteResult{l.tag, l.hit, l.submit, now});
+        st.latencySum += now - l.submit;
+        ++st.rays;
+        st.cycles = now + 1;
+        if (l.carried != kNoStack) freeCarried.push_back(l.carried), l.carried = kNoStack;
     }
     // The packet's stack is empty: results go to the output queue in memory. With ray queues a
     // ray whose own stack (from an earlier packet) still holds live entries is queued again instead.
@@ -291,22 +409,27 @@ struct RteUnit::Impl {
         }
         retire(th, done);
     }
-    // The thread is free; the `done` rays' results go to the output queue in memory.
-    void retire(uint32_t th, uint32_t done) {
-        if (done) {
-            uint32_t bytes = done * cfg.resultBytes;
-            memAccess(0, bytes, true, Source::Rays, now);
-            st.rayBytes += bytes;
-        }
-        release(th);
+    uint32_t parkedBytes(const Packet& p, const PacketTiming& t) const {
+        return p.count * (cfg.rayBytes + cfg.rayStateBytes) + (t.stackSize + 1) * cfg.stackEntryBytes;
     }
-    void finishRay(Lane& l) {
-        results.push_back(RteResult{l.tag, l.hit, l.submit, now});
-        st.latencySum += now - l.submit;
-        ++st.rays;
-        st.cycles = now + 1;
-        if (l.carried != kNoStack) freeCarried.push_back(l.carried), l.carried = kNoStack;
+    // Treelet crossing with packet queues: the packet joins the other treelet's queue whole.
+    void park(uint32_t th, uint32_t treelet) {
+        uint32_t id = uint32_t(threadPacket[th]);
+        const Packet& p = *pool[id];
+        PacketTiming& t = timing[id];
+        uint32_t bytes = parkedBytes(p, t);
+        memAccess(0, bytes, true, Source::Rays, now);
+        st.rayBytes += bytes;
+        ++st.treeletCrossings;
+        t.treelet = treelet;
+        parked[treelet].push(id);
+        parkedRays[treelet] += p.count;
+        ++parkedPackets;
+        threadPacket[th] = -1;
+        idleThreads.push_back(th);
+        --activeThreads;
     }
+
     // ---- ray queues (thesis 3.2.2) ----
     // Pops the ray's next live entry from its own stack (entries beyond its closest hit are culled).
     bool popRay(Lane& l, RayEntry& next) {
@@ -328,26 +451,23 @@ struct RteUnit::Impl {
         const uint32_t t = accel.treeletOf[next.node];
         int32_t& open = openPacket[next.node];
         if (open >= 0) {
-            const Packet& q = pool[uint32_t(open)];
+            const Packet& q = *pool[uint32_t(open)];
             if (q.cur.bottom != next.bottom || (next.bottom && q.instance != l.instance)) open = -1;
         }
         if (open < 0) {
             open = int32_t(newPacket());
-            Packet& q = pool[uint32_t(open)];
-            q.count = 0, q.stack.clear(), q.onChip = 0, q.treelet = t, q.instance = l.instance;
+            Packet& q = *pool[uint32_t(open)];
+            q.count = 0, q.stack.clear(), q.treelet = t, q.instance = l.instance;
             q.cur = Entry{};
             q.cur.node = next.node, q.cur.bottom = next.bottom;
-            parked[t].push_back(uint32_t(open));
+            timing[uint32_t(open)] = PacketTiming{};
+            timing[uint32_t(open)].treelet = t;
+            parked[t].push(uint32_t(open));
             ++parkedPackets, ++st.packetsReformed;
         }
-        Packet& q = pool[uint32_t(open)];
+        Packet& q = *pool[uint32_t(open)];
         const uint32_t k = q.count++;
-        q.lane[k] = l;
-        for (int a = 0; a < 3; ++a) {
-            q.org[0][a][k] = l.o[a], q.rinv[0][a][k] = l.inv[a];
-            q.org[1][a][k] = l.ob[a], q.rinv[1][a][k] = l.invb[a];
-        }
-        q.tmax[k] = l.tmax;
+        q.setLane(k, l);
         q.cur.lo[k] = next.lo, q.cur.hi[k] = next.hi, q.cur.mask |= uint8_t(1u << k);
         if (q.count == kRteRaysPerThread) open = -1;
         ++parkedRays[t], ++st.raysQueued;
@@ -356,10 +476,11 @@ struct RteUnit::Impl {
         st.rayBytes += bytes;
     }
     // A treelet crossing with ray queues: the packet dissolves. Each ray takes its shared-stack
-    // entries into its own stack and is queued at its next node: `e`'s for the rays that enter
-    // it, the top of its own stack for the others (or it is done).
-    void dissolve(uint32_t th, const Entry& e) {
+    // entries into its own stack and is queued at its next node: the crossing entry's for the
+    // rays that enter it, the top of its own stack for the others (or it is done).
+    void dissolve(uint32_t th) {
         Packet& p = packetOf(th);
+        const Entry& e = p.cross;
         ++st.treeletCrossings;
         uint32_t done = 0;
         for (uint32_t i = 0; i < p.count; ++i) {
@@ -389,226 +510,15 @@ struct RteUnit::Impl {
         }
         retire(th, done);
     }
-    uint32_t parkedBytes(const Packet& p) const {
-        return p.count * (cfg.rayBytes + cfg.rayStateBytes) + uint32_t(p.stack.size() + 1) * cfg.stackEntryBytes;
-    }
-    // Treelet crossing (thesis 3.2.2): traversal stops and the packet joins the other treelet's queue.
-    void park(uint32_t th, uint32_t treelet) {
-        uint32_t id = uint32_t(threadPacket[th]);
-        Packet& p = pool[id];
-        uint32_t bytes = parkedBytes(p);
-        memAccess(0, bytes, true, Source::Rays, now);
-        st.rayBytes += bytes;
-        ++st.treeletCrossings;
-        p.treelet = treelet;
-        parked[treelet].push_back(id);
-        parkedRays[treelet] += p.count;
-        ++parkedPackets;
-        threadPacket[th] = -1;
-        idleThreads.push_back(th);
-        --activeThreads;
-    }
-    void continueWith(uint32_t th, const Entry& e) {
-        Packet& p = packetOf(th);
-        p.cur = e;
-        if (treelets && accel.treeletOf[e.node] != p.treelet)
-            return rayQueues ? dissolve(th, e) : park(th, accel.treeletOf[e.node]);
-        fetchNode(th);
-    }
-    void push(Packet& p, const Entry& e) {
-        if (p.stack.size() >= cfg.maxStackDepth)
-            throw std::runtime_error("RTE traversal stack overflow (maxStackDepth " +
-                                     std::to_string(cfg.maxStackDepth) +
-                                     "): a two-level hierarchy deeper than the stack");
-        if (p.onChip < stackCap) {
-            ++p.onChip;
-        } else {  // the bottom-most on-chip entry (or this one, without stack memory) goes to memory
-            memAccess(0, cfg.stackEntryBytes, true, Source::Stack, now);
-            st.stackSpillBytes += cfg.stackEntryBytes;
-        }
-        p.stack.push_back(e);
-        st.maxStackDepth = std::max<uint64_t>(st.maxStackDepth, p.stack.size());
-    }
-    // Pops the next entry a ray still needs (entries beyond a ray's closest hit are culled).
-    void popNext(uint32_t th) {
-        Packet& p = packetOf(th);
-        while (!p.stack.empty()) {
-            if (p.onChip == 0) {  // the top entry was spilled: read it back
-                uint64_t ready = memAccess(0, cfg.stackEntryBytes, false, Source::Stack, now);
-                st.stackSpillBytes += cfg.stackEntryBytes;
-                wake.emplace(ready, seq++, th);
-                return;
-            }
-            Entry e = p.stack.back();
-            p.stack.pop_back();
-            --p.onChip;
-            for (uint32_t i = 0; i < p.count; ++i)
-                if ((e.mask >> i & 1) && e.lo[i] > p.lane[i].tmax) e.mask &= uint8_t(~(1u << i));
-            if (e.mask) return continueWith(th, e);
-        }
-        finish(th);
-    }
-
-    // ---- functional steps (the same arithmetic as rte_traverse.cpp) ----
-    Vec3 vec(uint32_t addr) const {
-        return {rteLoadF32(img, addr), rteLoadF32(img, addr + 4), rteLoadF32(img, addr + 8)};
-    }
-    bool box(uint32_t addr, const Vec3& o, const Vec3& inv, float lo, float hi, float& tEntry) const {
-        return rteSlabTest(vec(addr), vec(addr + 12), o, inv, lo, hi, tEntry);
-    }
-    // Near child first by the packet's majority direction along the split axis.
-    static bool leftFirst(const Packet& p, uint8_t mask, uint32_t axis, bool bottom) {
-        uint32_t pos = 0, n = 0;
-        for (uint32_t i = 0; i < p.count; ++i)
-            if (mask >> i & 1) ++n, pos += (bottom ? p.lane[i].db : p.lane[i].d)[axis] >= 0.f;
-        return 2 * pos >= n;
-    }
-
-    void completeTraversal(uint32_t th) {
-        Packet& p = packetOf(th);
-        const Entry cur = p.cur;
-        const bool bottom = cur.bottom;
-        uint32_t addr = accel.nodeAddress(cur.node);
-        uint32_t info = rteLoadU32(img, addr + nd::kInfoOff), ref = rteLoadU32(img, addr + nd::kRefOff);
-        uint32_t axis = info & 3u;
-        const uint32_t pay = addr + nd::kPayloadOff;
-        uint8_t mask = cur.mask;
-        float entryT[kRteRaysPerThread] = {};
-        if (accel.kind == RteAccelKind::NodeBvh) {  // the node's own box decides, after the fetch
-            for (uint32_t i = 0; i < p.count; ++i) {
-                if (!(mask >> i & 1)) continue;
-                const Lane& l = p.lane[i];
-                if (!box(pay, bottom ? l.ob : l.o, bottom ? l.invb : l.inv, l.tmin, l.tmax, entryT[i]))
-                    mask &= uint8_t(~(1u << i));
-            }
-            if (!mask) return popNext(th);
-        }
-        if (axis == nd::kLeafAxis) {
-            bool isInstance = info & nd::kInstanceBit;
-            uint32_t count = isInstance ? (bottom ? 0u : 1u) : info >> nd::kCountShift;
-            if (count == 0) return popNext(th);
-            p.instanceOp = isInstance, p.triFirst = ref, p.triCount = count, p.triIssued = 0, p.triInFlight = 0;
-            p.geomMask = mask;
-            return fetchTriangle(th, now);
-        }
-        Entry child[2];
-        uint8_t hitMask[2] = {0, 0};
-        if (accel.kind == RteAccelKind::BKd) {  // clip the inherited intervals by each child's slab
-            const float* o = p.org[bottom][axis];
-            const float* inv = p.rinv[bottom][axis];
-            for (int c = 0; c < 2; ++c) {
-                child[c].node = ref + uint32_t(c), child[c].bottom = cur.bottom;
-                const float smin = rteLoadF32(img, pay + 8 * uint32_t(c)),
-                            smax = rteLoadF32(img, pay + 8 * uint32_t(c) + 4);
-                uint32_t bits = 0;
-                for (uint32_t i = 0; i < kRteRaysPerThread; ++i) {
-                    float t0 = (smin - o[i]) * inv[i], t1 = (smax - o[i]) * inv[i];
-                    float lo = maxf(cur.lo[i], minf(t0, t1));
-                    float hi = minf(minf(cur.hi[i], p.tmax[i]), maxf(t0, t1) * kWiden);
-                    child[c].lo[i] = lo, child[c].hi[i] = hi;
-                    bits |= uint32_t(lo <= hi) << i;
-                }
-                hitMask[c] = uint8_t(bits & mask);
-            }
-        } else {  // the BVHs, ray by ray
-            for (int c = 0; c < 2; ++c) child[c].node = ref + uint32_t(c), child[c].bottom = cur.bottom;
-            for (uint32_t i = 0; i < p.count; ++i) {
-                if (!(mask >> i & 1)) continue;
-                const Lane& l = p.lane[i];
-                const Vec3& o = bottom ? l.ob : l.o;
-                const Vec3& inv = bottom ? l.invb : l.inv;
-                for (int c = 0; c < 2; ++c) {
-                    bool hit = true;
-                    if (accel.kind == RteAccelKind::NodeBvh) {  // both children, their boxes tested when fetched
-                        child[c].lo[i] = entryT[i];
-                    } else {  // Child BVH: both children's boxes
-                        hit = box(pay + 24 * uint32_t(c), o, inv, l.tmin, l.tmax, child[c].lo[i]);
-                    }
-                    child[c].hi[i] = l.tmax;
-                    if (hit) hitMask[c] |= uint8_t(1u << i);
-                }
-            }
-        }
-        child[0].mask = hitMask[0], child[1].mask = hitMask[1];
-        int nearC = leftFirst(p, mask, axis, bottom) ? 0 : 1, farC = 1 - nearC;
-        if (hitMask[nearC] && hitMask[farC]) {
-            push(p, child[farC]);
-            return continueWith(th, child[nearC]);
-        }
-        if (hitMask[nearC] | hitMask[farC]) return continueWith(th, child[hitMask[nearC] ? nearC : farC]);
-        popNext(th);
-    }
-
-    void intersectTriangles(Packet& p, uint32_t tri) {
-        uint32_t addr = accel.triAddress(tri);
-        Vec3 v0 = vec(addr), e1 = vec(addr + 16) - v0, e2 = vec(addr + 32) - v0;
-        const bool bottom = p.cur.bottom;
-        for (uint32_t i = 0; i < p.count; ++i) {
-            if (!(p.geomMask >> i & 1)) continue;
-            Lane& l = p.lane[i];
-            float t, u, v;
-            if (!intersectTriangle(bottom ? l.ob : l.o, bottom ? l.db : l.d, v0, e1, e2, l.tmin, l.tmax, t, u, v))
-                continue;
-            l.tmax = p.tmax[i] = t;
-            l.hit.t = t, l.hit.u = u, l.hit.v = v, l.hit.ng = cross(e1, e2);
-            l.hit.prim = rteLoadU32(img, addr + 12);
-            if (bottom) bottomHitToWorld(p.instance, l.hit);
-        }
-    }
-    // World id and normal of a bottom-tree hit (as rte_traverse.cpp's instance()).
-    void bottomHitToWorld(uint32_t instance, Hit& h) const {
-        uint32_t addr = accel.instAddress(instance);
-        float m[3][4];
-        for (int r = 0; r < 3; ++r)
-            for (int c = 0; c < 4; ++c) m[r][c] = rteLoadF32(img, addr + 16 * r + 4 * c);
-        h.prim += rteLoadU32(img, addr + 52);
-        Vec3 n = h.ng;
-        float det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
-                    m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
-                    m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
-        h.ng = Vec3(m[0][0] * n.x + m[1][0] * n.y + m[2][0] * n.z, m[0][1] * n.x + m[1][1] * n.y + m[2][1] * n.z,
-                    m[0][2] * n.x + m[1][2] * n.y + m[2][2] * n.z) *
-               (1.f / det);
-    }
-    // The geometry unit's other operation: rays into the instance's object space (thesis line 2535).
-    void enterInstance(uint32_t th) {
-        Packet& p = packetOf(th);
-        uint32_t addr = accel.instAddress(p.triFirst);
-        float m[3][4];
-        for (int r = 0; r < 3; ++r)
-            for (int c = 0; c < 4; ++c) m[r][c] = rteLoadF32(img, addr + 16 * r + 4 * c);
-        auto apply = [&](const Vec3& v, float w) {
-            return Vec3(m[0][0] * v.x + m[0][1] * v.y + m[0][2] * v.z + m[0][3] * w,
-                        m[1][0] * v.x + m[1][1] * v.y + m[1][2] * v.z + m[1][3] * w,
-                        m[2][0] * v.x + m[2][1] * v.y + m[2][2] * v.z + m[2][3] * w);
-        };
-        Entry e;
-        e.node = rteLoadU32(img, addr + 48), e.mask = p.geomMask, e.bottom = 1;
-        for (uint32_t i = 0; i < p.count; ++i) {
-            Lane& l = p.lane[i];
-            if (!(e.mask >> i & 1)) continue;
-            l.ob = apply(l.o, 1.f), l.db = apply(l.d, 0.f), l.invb = safeInverse(l.db);
-            for (int a = 0; a < 3; ++a) p.org[1][a][i] = l.ob[a], p.rinv[1][a][i] = l.invb[a];
-            e.lo[i] = l.tmin, e.hi[i] = l.tmax;
-        }
-        p.instance = p.triFirst;
-        ++st.instanceTransforms;
-        continueWith(th, e);
-    }
-    void completeGeometry(uint32_t th, uint32_t tri) {
-        Packet& p = packetOf(th);
-        --p.triInFlight;
-        if (p.instanceOp) return enterInstance(th);
-        intersectTriangles(p, tri);
-        if (p.triInFlight == 0 && p.triIssued == p.triCount) popNext(th);
-    }
 
     // ---- IO unit and the lazy treelet scheduler ----
     uint64_t queueRays(uint32_t t) const { return parkedRays[t] + (t == rootTreelet ? input.size() : 0); }
 
-    Entry rootEntry(Packet& p) const {
+    Entry rootEntry(const Packet& p) const {
         Entry e;
         e.node = 0;
+        const uint8_t* img = accel.bytes.data();
+        auto vec = [&](uint32_t o) { return Vec3(rteLoadF32(img, o), rteLoadF32(img, o + 4), rteLoadF32(img, o + 8)); };
         Vec3 bmin = vec(hd::kRootMinOff), bmax = vec(hd::kRootMaxOff);
         for (uint32_t i = 0; i < p.count; ++i) {
             const Lane& l = p.lane[i];
@@ -627,8 +537,9 @@ struct RteUnit::Impl {
     }
     uint32_t newPacket() {
         if (freePackets.empty()) {
-            pool.emplace_back();
-            pool.back().stack.reserve(cfg.maxStackDepth);
+            pool.push_back(std::make_unique<Packet>());
+            pool.back()->stack.reserve(cfg.maxStackDepth);
+            timing.emplace_back();
             return uint32_t(pool.size() - 1);
         }
         uint32_t id = freePackets.back();
@@ -640,7 +551,8 @@ struct RteUnit::Impl {
         return input.size() >= kRteRaysPerThread || (!input.empty() && ioBuffer.empty() && !idleThreads.empty());
     }
     bool canPrefetch() const { return !ioBuffer.full() && (parkedPackets > 0 || canFormPacket()); }
-    // Reads the next packet of the active queue into the IO buffer (one per cycle).
+    // Reads the next packet of the active queue into the IO buffer (one per cycle). A packet whose
+    // rays are now fixed is traced (rte_packet.h) while its rays come in.
     void prefetch() {
         if (!canPrefetch()) return;
         if (treelets && queueRays(active) == 0) {  // lazy scheduler: switch to the largest queue
@@ -652,40 +564,51 @@ struct RteUnit::Impl {
             st.queueSizeAtSwitchSum += bestRays;
             active = best;
         }
-        std::deque<uint32_t>& q = parked[treelets ? active : 0];
+        Ring<uint32_t>& q = parked[treelets ? active : 0];
         if (q.empty() && !canFormPacket()) return;  // the root's rays are too few to form a packet yet
         progressed = true;
-        uint32_t id, bytes;
-        if (!q.empty()) {  // a parked packet: its rays, ray states and stack come back from memory
+        uint32_t id, bytes = 0;
+        bool traceNow = false;
+        if (!q.empty()) {  // a queued packet: its rays, ray states and stack come back from memory
             id = q.front();
-            q.pop_front();
-            Packet& p = pool[id];
-            parkedRays[p.treelet] -= p.count;
+            q.pop();
+            Packet& p = *pool[id];
+            const PacketTiming& t = timing[id];
+            parkedRays[t.treelet] -= p.count;
             --parkedPackets;
-            bytes = 0;
             if (rayQueues) {  // the packet re-forms from its rays' states; it takes no more rays
                 if (openPacket[p.cur.node] == int32_t(id)) openPacket[p.cur.node] = -1;
                 for (uint32_t i = 0; i < p.count; ++i) bytes += queuedRayBytes(p.lane[i]);
+                traceNow = true;
             } else {
-                bytes = parkedBytes(p);
+                bytes = parkedBytes(p, t);
             }
         } else {  // up to 4 new rays from the input queue
             id = newPacket();
-            Packet& p = pool[id];
-            p.count = 0, p.stack.clear(), p.onChip = 0, p.treelet = rootTreelet, p.instance = 0;
+            Packet& p = *pool[id];
+            p.count = 0, p.stack.clear(), p.treelet = rootTreelet, p.instance = 0;
+            timing[id] = PacketTiming{};
+            timing[id].treelet = rootTreelet;
             while (p.count < kRteRaysPerThread && !input.empty()) {
                 const InputRay& r = input.front();
-                Lane& l = p.lane[p.count++];
-                l.o = r.ray.origin, l.d = r.ray.dir, l.inv = safeInverse(r.ray.dir);
-                l.tmin = r.ray.tmin, l.tmax = r.ray.tmax, l.hit = Hit{}, l.tag = r.tag, l.submit = r.submit;
-                l.carried = kNoStack, l.instance = 0;
-                for (int a = 0; a < 3; ++a) p.org[0][a][p.count - 1] = l.o[a], p.rinv[0][a][p.count - 1] = l.inv[a];
-                p.tmax[p.count - 1] = l.tmax;
-                input.pop_front();
+                Lane l;
+                l.o = r.ray.origin, l.d = r.ray.dir, l.inv = rte_detail::rteSafeInverse(r.ray.dir);
+                l.tmin = r.ray.tmin, l.tmax = r.ray.tmax, l.tag = r.tag, l.submit = r.submit;
+                p.setLane(p.count++, l);
+                input.pop();
             }
             p.cur = rootEntry(p);
             ++st.packets;
             bytes = p.count * cfg.rayBytes;
+            traceNow = true;
+        }
+        if (traceNow) {
+            Packet& p = *pool[id];
+            timing[id].cursor = 0;
+            if (worker)
+                worker->submit(&p);
+            else
+                trace(p);
         }
         st.rayBytes += bytes;
         ++buffered;
@@ -702,14 +625,25 @@ struct RteUnit::Impl {
         ++activeThreads;
         progressed = true;
         threadPacket[th] = int32_t(id);
-        Packet& p = pool[id];
-        p.onChip = std::min<uint32_t>(uint32_t(p.stack.size()), stackCap);
-        if (!p.cur.mask) return finish(th);  // every ray missed the scene box
-        fetchNode(th);
+        Packet& p = *pool[id];
+        if (worker) worker->wait(p);
+        PacketTiming& t = timing[id];
+        t.onChip = std::min(t.stackSize, stackCap);
+        step(th);
     }
     void wakeUp(uint32_t th) {  // a spilled stack entry is back on chip
-        ++packetOf(th).onChip;
-        popNext(th);
+        ++timingOf(th).onChip;
+        step(th);
+    }
+    // The geometry unit's result: after a leaf's last triangle, or the ray transformation, the traversal goes on.
+    void completeGeometry(uint32_t th) {
+        PacketTiming& t = timingOf(th);
+        --t.inFlight;
+        if (t.instanceOp) {
+            ++st.instanceTransforms;
+            return step(th);
+        }
+        if (t.inFlight == 0 && t.issued == t.leafCount) step(th);
     }
 
     // ---- the clock ----
@@ -720,13 +654,13 @@ struct RteUnit::Impl {
         while (!travPipe.empty() && travPipe.front().done == now) {
             uint32_t th = travPipe.front().thread;
             travPipe.pop();
-            completeTraversal(th);
+            step(th);
             progressed = true;
         }
         while (!geomPipe.empty() && geomPipe.front().done == now) {
-            InFlight f = geomPipe.front();
+            uint32_t th = geomPipe.front().thread;
             geomPipe.pop();
-            completeGeometry(f.thread, f.triangle);
+            completeGeometry(th);
             progressed = true;
         }
         while (!wake.empty() && std::get<0>(wake.top()) <= now) {
@@ -740,7 +674,7 @@ struct RteUnit::Impl {
         if (!travReady.now.empty()) {
             uint32_t th = travReady.now.front();
             travReady.now.pop();
-            travPipe.push({now + cfg.traversalLatency, th, 0});
+            travPipe.push({now + cfg.traversalLatency, th});
             ++st.traversalSteps;
             progressed = true;
         } else {
@@ -749,10 +683,10 @@ struct RteUnit::Impl {
         if (!geomReady.now.empty()) {
             uint32_t th = geomReady.now.front();
             geomReady.now.pop();
-            Packet& p = packetOf(th);
-            geomPipe.push({now + cfg.geometryLatency, th, p.triFirst + p.triIssued});
-            ++p.triIssued, ++p.triInFlight, ++st.geometryOps;
-            if (p.triIssued < p.triCount) fetchTriangle(th, now + 1);  // the leaf's next triangle
+            PacketTiming& t = timingOf(th);
+            geomPipe.push({now + cfg.geometryLatency, th});
+            ++t.issued, ++t.inFlight, ++st.geometryOps;
+            if (t.issued < t.leafCount) fetchRecord(th, now + 1);  // the leaf's next triangle
             progressed = true;
         } else {
             ++st.geometryIdleCycles;
@@ -798,16 +732,16 @@ struct RteUnit::Impl {
     }
 };
 
-RteUnit::RteUnit(const RteAccel& accel, const RteConfig& config, RteMemory* memory)
-    : impl_(std::make_unique<Impl>(accel, config, memory)) {}
+RteUnit::RteUnit(const RteAccel& accel, const RteConfig& config, RteMemory* memory, bool traceThread)
+    : impl_(std::make_unique<Impl>(accel, config, memory, traceThread)) {}
 RteUnit::~RteUnit() = default;
 
 void RteUnit::submit(const Ray& ray, uint32_t tag, RteQueueEnd end) {
     InputRay r{ray, tag, impl_->now};
     if (end == RteQueueEnd::Front)
-        impl_->input.push_front(r);
+        impl_->input.pushFront(r);
     else
-        impl_->input.push_back(r);
+        impl_->input.push(r);
 }
 bool RteUnit::busy() const { return impl_->busy(); }
 void RteUnit::tick() { impl_->tick(); }

@@ -113,7 +113,9 @@ struct RteResult {
 class RteUnit {
  public:
     // `accel` must outlive the unit; `memory` (optional) replaces the latency model.
-    RteUnit(const RteAccel& accel, const RteConfig& config, RteMemory* memory = nullptr);
+    // `traceThread`: packets' traversals are computed ahead of the clock on a second host
+    // thread (rte_packet.h); the results and statistics are the same either way.
+    RteUnit(const RteAccel& accel, const RteConfig& config, RteMemory* memory = nullptr, bool traceThread = true);
     ~RteUnit();
     RteUnit(const RteUnit&) = delete;
     RteUnit& operator=(const RteUnit&) = delete;

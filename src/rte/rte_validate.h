@@ -2,19 +2,21 @@
 // ray is cast again by Embree, in parallel after the run, so the simulator loop
 // stays fast. A result matches when both miss, or both hit the same primitive
 // at t within a relative 1e-4 plus 16 float steps of the coordinates' magnitude (origin and hit point, so
-// that scenes far from the origin validate). A different primitive at the same t counts as a
+// that scenes far from the origin validate), the steps over |cos| of the angle between ray and normal where
+// that is more (at least 1e-3: grazing hits, whose t moves most when the casters see the plane a few steps
+// apart, as the two-level image's object-space intersection does). A different primitive at the same t counts as a
 // tie when the ray really hits both triangles at that t (raylab's triangle test
 // on the scene's vertices): a shared edge or a coplanar overlap, where either
 // answer is a closest hit. Where the nearer of the two hits lies within 1e-5
-// (barycentric) of its triangle's edge, Embree's triangle test and raylab's
-// intersectTriangle (the unit's arithmetic) may round to different sides: such a
-// ray is counted as edge rounding, provided the unit's result is exactly the
-// reference traversal's (rteIntersect, the same triangle test). Everything else
-// is a mismatch, except where the nearer hit lies within the same tolerance of tmin
-// or tmax and the other caster reports a farther hit or none (Embree's tnear is
-// exclusive, the unit's tmin inclusive): interval rounding, with the same proviso. Independently, every unit result
-// must equal rteIntersect's bit for bit, or be a tie with it (verified as above): reference mismatches check the
-// simulator exactly, up to the order in which it met two equally close triangles.
+// (barycentric), or in distance within the t tolerance's float steps of the
+// coordinates (small triangles far out, two-level instances), of its triangle's edge, Embree's triangle test and
+// raylab's intersectTriangle (the unit's arithmetic) may round to different sides: such a ray is counted as edge
+// rounding, provided the unit's result is exactly the reference traversal's (rteIntersect, the same triangle test).
+// Everything else is a mismatch, except where the nearer hit lies within the same tolerance of tmin or tmax and the
+// other caster reports a farther hit or none (Embree's tnear is exclusive, the unit's tmin inclusive): interval
+// rounding, with the same proviso. Independently, every unit result must equal rteIntersect's bit for bit, or be a tie
+// with it (verified as above): reference mismatches check the simulator exactly, up to the order in which it met two
+// equally close triangles.
 #pragma once
 
 #include <cstdint>

@@ -23,8 +23,8 @@ namespace {
 
 struct RteArgs {
     SceneArgs scene;
-    std::string workload = "ao16", shader = "tail", treelets, l2, accel = "bkd";
-    std::string config, json, output;
+    std::string workload = "ao16", shader = "tail", treelets, l2, accel = "bkd", bkdBuilder = "sah";
+    std::string config, json, output, instances = "auto";
     float aoRadius = kRteDefaultAoRadius;
     uint32_t seed = 0, spp = 1, maxDepth = 0;
     int threads = 0;
@@ -39,6 +39,11 @@ RteAccelKind parseRteAccel(const std::string& s) {
     for (RteAccelKind k : {RteAccelKind::BKd, RteAccelKind::NodeBvh, RteAccelKind::ChildBvh})
         if (s == rteAccelName(k)) return k;
     throw std::invalid_argument("--accel '" + s + "': expected bkd, node-bvh or child-bvh");
+}
+RteBkdBuilder parseRteBkdBuilder(const std::string& s) {
+    for (RteBkdBuilder b : {RteBkdBuilder::Sah, RteBkdBuilder::Bvh})
+        if (s == rteBkdBuilderName(b)) return b;
+    throw std::invalid_argument("--bkd-builder '" + s + "': expected sah or bvh");
 }
 bool parseOnOff(const std::string& s, const char* option) {
     if (s == "on") return true;
@@ -69,6 +74,8 @@ void runRte(const RteArgs& a) {
     else
         throw std::invalid_argument("--shader '" + a.shader + "': expected tail or continuation");
     so.accel = parseRteAccel(a.accel);
+    so.instances = a.instances;  // validated by simulateRte
+    so.bkdBuilder = parseRteBkdBuilder(a.bkdBuilder);
     so.config = makeConfig(a);
     so.workloadOptions.seed = a.seed, so.workloadOptions.spp = a.spp, so.workloadOptions.aoRadius = a.aoRadius;
     so.workloadOptions.maxDepth = a.maxDepth;
@@ -85,13 +92,18 @@ void runRte(const RteArgs& a) {
     const RteValidation& v = r.validation;
     const RteWorkloadOptions& wo = so.workloadOptions;
     const RteAccelKind kind = so.accel;
+    // The tree the image was serialized from: B-KD's own SAH build, or the binned-SAH BVH.
+    const char* builder = kind == RteAccelKind::BKd && so.bkdBuilder == RteBkdBuilder::Sah ? "bkd-sah" : "bvh-sah";
     const uint64_t differing = r.differingPixels;
     const double simSeconds = r.simSeconds;
     const double raysPerHostSecond = simSeconds > 0 ? double(st.rays) / simSeconds : 0.0;
     const double cyclesPerHostSecond = simSeconds > 0 ? double(st.cycles) / simSeconds : 0.0;
-    std::printf("raylab rte: %s, %s, %s shader, %s, treelets %s, L2 %s, %dx%d, %u spp\n", a.scene.spec.c_str(),
-                a.workload.c_str(), rteShaderName(wo.shader), rteAccelName(kind), cfg.treelets ? "on" : "off",
-                cfg.l2 ? "on" : "off", int(r.width), int(r.height), wo.spp);
+    std::printf("raylab rte: %s, %s, %s shader, %s (%s build), treelets %s, L2 %s, %dx%d, %u spp\n",
+                a.scene.spec.c_str(), a.workload.c_str(), rteShaderName(wo.shader), rteAccelName(kind), builder,
+                cfg.treelets ? "on" : "off", cfg.l2 ? "on" : "off", int(r.width), int(r.height), wo.spp);
+    const std::string twoLevel = r.twoLevel ? std::to_string(r.instances) + " / " + std::to_string(r.bottomTrees) +
+                                                  " / " + std::to_string(r.worldTriangles)
+                                            : "no (flattened)";
     char speed[128];
     std::snprintf(speed, sizeof speed, "%.3g rays/s, %.3g cycles/s (%.2f s)", raysPerHostSecond, cyclesPerHostSecond,
                   simSeconds);
@@ -104,6 +116,9 @@ void runRte(const RteArgs& a) {
                              {"Mismatches vs reference traversal", std::to_string(v.referenceMismatches)},
                              {"Ties with the reference traversal", std::to_string(v.referenceTies)},
                              {"Image pixels differing from software", std::to_string(differing)},
+                             {"Two-level (instances / bottom trees / world triangles)", twoLevel},
+                             {"Image bytes (triangle records)",
+                              std::to_string(r.accelBytes) + " (" + std::to_string(r.imageTriangles) + ")"},
                              {"Simulator speed (host)", speed}})
                   .c_str());
     for (const std::string& e : v.examples) std::printf("  mismatch: %s\n", e.c_str());
@@ -126,12 +141,20 @@ void runRte(const RteArgs& a) {
         j["config"] = nlohmann::json::parse(rteConfigJson(cfg));
         j["scene"] = a.scene.spec;
         j["triangles"] = r.triangles;
+        j["builder"] = builder;
         j["accel_nodes"] = r.accelNodes;
         j["accel_bytes"] = r.accelBytes;
         j["treelets"] = r.treelets;
+        j["two_level"] = r.twoLevel;
+        j["instances"] = r.instances;
+        j["bottom_trees"] = r.bottomTrees;
+        j["world_triangles"] = r.worldTriangles;
+        j["image_triangles"] = r.imageTriangles;
         j["options"] = {{"workload", a.workload},
                         {"shader", rteShaderName(wo.shader)},
                         {"accel", rteAccelName(kind)},
+                        {"instances", a.instances},
+                        {"bkd_builder", rteBkdBuilderName(so.bkdBuilder)},
                         {"width", r.width},
                         {"height", r.height},
                         {"spp", wo.spp},
@@ -163,6 +186,12 @@ void addRteCommand(CLI::App& app) {
     cmd->add_option("--treelets", a->treelets, "Treelets with the lazy scheduler: on|off (default: config, off)");
     cmd->add_option("--l2", a->l2, "The 1 MB L2 cache: on|off (default: config, off)");
     cmd->add_option("--accel", a->accel, "bkd, node-bvh or child-bvh")->capture_default_str();
+    cmd->add_option("--bkd-builder", a->bkdBuilder,
+                    "B-KD tree builder: sah (its own SAH over B-KD regions) or bvh (converted from the BVH)")
+        ->capture_default_str();
+    cmd->add_option("--instances", a->instances,
+                    "auto (the two-level hierarchy when a mesh is placed more than once) or flatten")
+        ->capture_default_str();
     cmd->add_option("--config", a->config, "RteConfig JSON file (keys as in rte_config.h)");
     cmd->add_option("--json", a->json, "Write the statistics as JSON");
     cmd->add_option("-o,--output", a->output, "Write the AO (or PT) image (.exr, .pfm, .png)");

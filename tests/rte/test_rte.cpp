@@ -163,19 +163,21 @@ TEST(RteAgreesWithEmbree, RandomRays) {
         ASSERT_GT(v.numTriangles, 0u);
         EmbreeScene embree(v);
         EmbreeTracer et = embree.tracer();
-        RteTree tree = buildRteTree(v);
+        // The three layouts from the BVH build, and the B-KD tree from its own SAH build.
+        const RteTree bvhTree = buildRteTree(v), bkdTree = buildRteBkdTree(v);
         std::vector<Ray> rays = randomRays(v, 100000, 4321);
-        for (RteAccelKind kind : kKinds)
+        for (int k = 0; k < 4; ++k)
             for (const TreeletCase& c : kTreelets) {
-                RteAccel a = serializeRte(tree, v, kind, options(c));
-                SCOPED_TRACE(std::string(name) + " " + label(kind, c));
+                const RteAccelKind kind = k < 3 ? kKinds[k] : RteAccelKind::BKd;
+                const std::string what = label(kind, c) + (k == 3 ? " (B-KD SAH)" : "");
+                RteAccel a = serializeRte(k < 3 ? bvhTree : bkdTree, v, kind, options(c));
+                SCOPED_TRACE(std::string(name) + " " + what);
                 Agreement g = compare(v, et, a, rays);
                 std::printf(
                     "[ %s %s ] %u nodes, %zu treelets, depth %d, %.1f MB; %llu hits, rounding %llu,"
                     " overlap ties %llu\n",
-                    name, label(kind, c).c_str(), a.numNodes, a.treeletBytes.size(), a.depth,
-                    double(a.bytes.size()) / 1e6, (unsigned long long)g.hits, (unsigned long long)g.rounding,
-                    (unsigned long long)g.overlapTies);
+                    name, what.c_str(), a.numNodes, a.treeletBytes.size(), a.depth, double(a.bytes.size()) / 1e6,
+                    (unsigned long long)g.hits, (unsigned long long)g.rounding, (unsigned long long)g.overlapTies);
                 for (auto& e : g.examples) std::printf("  %s\n", e.c_str());
                 EXPECT_EQ(g.mismatches, 0u);
                 EXPECT_GT(g.hits, g.rays / 10);
@@ -284,14 +286,16 @@ void checkInvariants(const RteAccel& a, const SceneView& v, uint32_t budget) {
 TEST(RteLayout, Invariants) {
     auto scene = loadFile("sibenik/sibenik.obj");
     SceneView v = scene->view();
-    RteTree tree = buildRteTree(v);
-    EXPECT_LE(tree.depth, kRteMaxDepth);
-    for (RteAccelKind kind : kKinds)
+    const RteTree bvhTree = buildRteTree(v), bkdTree = buildRteBkdTree(v);  // the B-KD SAH build: k == 3
+    EXPECT_LE(bvhTree.depth, kRteMaxDepth);
+    EXPECT_LE(bkdTree.depth, kRteMaxDepth);
+    for (int k = 0; k < 4; ++k)
         for (TreeletCase c :
              {TreeletCase{0, true}, TreeletCase{2048, true}, TreeletCase{2048, false},
               TreeletCase{kRteDefaultTreeletBytes, true}, TreeletCase{kRteDefaultTreeletBytes, false}}) {
-            SCOPED_TRACE(label(kind, c));
-            RteAccel a = serializeRte(tree, v, kind, options(c));
+            const RteAccelKind kind = k < 3 ? kKinds[k] : RteAccelKind::BKd;
+            SCOPED_TRACE(label(kind, c) + (k == 3 ? " (B-KD SAH)" : ""));
+            RteAccel a = serializeRte(k < 3 ? bvhTree : bkdTree, v, kind, options(c));
             checkInvariants(a, v, c.bytes);
             uint32_t budget = c.bytes;
             if (budget) {

@@ -1,0 +1,248 @@
+// A packet's traversal, recorded for the timing model (rte_packet.h). The
+// arithmetic is rte_traverse.cpp's, step for step, so the unit's hits equal the
+// reference traversal's: a B-KD node clips the rays' intervals by each child's
+// slab along one axis (Woop et al. 2006), a Node BVH node tests its own box when
+// fetched, a Child BVH node its two children's boxes (thesis 3.3.3).
+#include "rte/rte_packet.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "accel/bvh.h"         // intersectTriangle: the same test as raylab's BVH and rteIntersect
+#include "rte/rte_traverse.h"  // rteSlabTest, kRteWiden
+
+namespace rl::rte_detail {
+
+Vec3 rteSafeInverse(const Vec3& d) {
+    Vec3 inv;
+    for (int a = 0; a < 3; ++a) {
+        float da = d[a];
+        if (fabsf(da) < 1e-20f) da = da < 0.f ? -1e-20f : 1e-20f;
+        inv[a] = 1.f / da;
+    }
+    return inv;
+}
+
+namespace {
+
+namespace nd = rte_node;
+
+class Tracer {
+ public:
+    Tracer(const RteAccel& a, const uint32_t* treeletOf, bool rayQueues, uint32_t maxStackDepth, Packet& p)
+        : accel_(a),
+          img_(a.bytes.data()),
+          treeletOf_(treeletOf),
+          rayQueues_(rayQueues),
+          maxDepth_(maxStackDepth),
+          p_(p) {}
+
+    void run() {
+        p_.ops.clear();
+        if (!p_.cur.mask) return emit(Op::End);  // every ray missed the scene box
+        emit(Op::Node, p_.cur.node);
+        while (visit()) {
+        }
+    }
+
+ private:
+    const RteAccel& accel_;
+    const uint8_t* img_;
+    const uint32_t* treeletOf_;
+    bool rayQueues_;
+    uint32_t maxDepth_;
+    Packet& p_;
+
+    void emit(Op op, uint32_t a = 0, uint32_t b = 0, bool instance = false) { p_.ops.push_back({op, instance, a, b}); }
+    Vec3 vec(uint32_t addr) const {
+        return {rteLoadF32(img_, addr), rteLoadF32(img_, addr + 4), rteLoadF32(img_, addr + 8)};
+    }
+    bool box(uint32_t addr, const Vec3& o, const Vec3& inv, float lo, float hi, float& tEntry) const {
+        return rteSlabTest(vec(addr), vec(addr + 12), o, inv, lo, hi, tEntry);
+    }
+
+    // Continues at `e`, or stops at a treelet boundary (thesis 3.2.2). False: the trace ends.
+    bool enter(const Entry& e) {
+        p_.cur = e;
+        if (treeletOf_ && treeletOf_[e.node] != p_.treelet) {
+            if (rayQueues_) {
+                p_.cross = e;
+                emit(Op::Cross);
+                return false;
+            }
+            p_.treelet = treeletOf_[e.node];
+            emit(Op::Park, p_.treelet);
+        }
+        emit(Op::Node, e.node);
+        return true;
+    }
+    // Pops the next entry a ray still needs (entries beyond a ray's closest hit are culled).
+    bool popNext() {
+        while (!p_.stack.empty()) {
+            emit(Op::Pop);
+            Entry e = p_.stack.back();
+            p_.stack.pop_back();
+            for (uint32_t i = 0; i < p_.count; ++i)
+                if ((e.mask >> i & 1) && e.lo[i] > p_.lane[i].tmax) e.mask &= uint8_t(~(1u << i));
+            if (e.mask) return enter(e);
+        }
+        emit(Op::End);
+        return false;
+    }
+    void push(const Entry& e) {
+        if (p_.stack.size() >= maxDepth_)
+            throw std::runtime_error("RTE traversal stack overflow (maxStackDepth " + std::to_string(maxDepth_) +
+                                     "): a two-level hierarchy deeper than the stack");
+        emit(Op::Push);
+        p_.stack.push_back(e);
+    }
+    // Near child first by the packet's majority direction along the split axis.
+    bool leftFirst(uint8_t mask, uint32_t axis, bool bottom) const {
+        uint32_t pos = 0, n = 0;
+        for (uint32_t i = 0; i < p_.count; ++i)
+            if (mask >> i & 1) ++n, pos += (bottom ? p_.lane[i].db : p_.lane[i].d)[axis] >= 0.f;
+        return 2 * pos >= n;
+    }
+
+    // The node p.cur as the traversal unit sees it once fetched. False: the trace ends.
+    bool visit() {
+        const Entry cur = p_.cur;
+        const bool bottom = cur.bottom;
+        const uint32_t addr = accel_.nodeAddress(cur.node);
+        const uint32_t info = rteLoadU32(img_, addr + nd::kInfoOff), ref = rteLoadU32(img_, addr + nd::kRefOff);
+        const uint32_t axis = info & 3u, pay = addr + nd::kPayloadOff;
+        uint8_t mask = cur.mask;
+        float entryT[kRteRaysPerThread] = {};
+        if (accel_.kind == RteAccelKind::NodeBvh) {  // the node's own box decides, after the fetch
+            for (uint32_t i = 0; i < p_.count; ++i) {
+                if (!(mask >> i & 1)) continue;
+                const Lane& l = p_.lane[i];
+                if (!box(pay, bottom ? l.ob : l.o, bottom ? l.invb : l.inv, l.tmin, l.tmax, entryT[i]))
+                    mask &= uint8_t(~(1u << i));
+            }
+            if (!mask) return popNext();
+        }
+        if (axis == nd::kLeafAxis) return leaf(info, ref, mask);
+        Entry child[2];
+        uint8_t hitMask[2] = {0, 0};
+        if (accel_.kind == RteAccelKind::BKd) {  // clip the inherited intervals by each child's slab
+            const float* o = p_.org[bottom][axis];
+            const float* inv = p_.rinv[bottom][axis];
+            for (int c = 0; c < 2; ++c) {
+                child[c].node = ref + uint32_t(c), child[c].bottom = cur.bottom;
+                const float smin = rteLoadF32(img_, pay + 8 * uint32_t(c)),
+                            smax = rteLoadF32(img_, pay + 8 * uint32_t(c) + 4);
+                uint32_t bits = 0;
+                for (uint32_t i = 0; i < kRteRaysPerThread; ++i) {
+                    float t0 = (smin - o[i]) * inv[i], t1 = (smax - o[i]) * inv[i];
+                    float lo = maxf(cur.lo[i], minf(t0, t1));
+                    float hi = minf(minf(cur.hi[i], p_.tmax[i]), maxf(t0, t1) * kRteWiden);
+                    child[c].lo[i] = lo, child[c].hi[i] = hi;
+                    bits |= uint32_t(lo <= hi) << i;
+                }
+                hitMask[c] = uint8_t(bits & mask);
+            }
+        } else {  // the BVHs, ray by ray
+            for (int c = 0; c < 2; ++c) child[c].node = ref + uint32_t(c), child[c].bottom = cur.bottom;
+            for (uint32_t i = 0; i < p_.count; ++i) {
+                if (!(mask >> i & 1)) continue;
+                const Lane& l = p_.lane[i];
+                const Vec3& o = bottom ? l.ob : l.o;
+                const Vec3& inv = bottom ? l.invb : l.inv;
+                for (int c = 0; c < 2; ++c) {
+                    bool hit = true;
+                    if (accel_.kind == RteAccelKind::NodeBvh) {  // both children, their boxes tested when fetched
+                        child[c].lo[i] = entryT[i];
+                    } else {  // Child BVH: both children's boxes
+                        hit = box(pay + 24 * uint32_t(c), o, inv, l.tmin, l.tmax, child[c].lo[i]);
+                    }
+                    child[c].hi[i] = l.tmax;
+                    if (hit) hitMask[c] |= uint8_t(1u << i);
+                }
+            }
+        }
+        child[0].mask = hitMask[0], child[1].mask = hitMask[1];
+        const int nearC = leftFirst(mask, axis, bottom) ? 0 : 1, farC = 1 - nearC;
+        if (hitMask[nearC] && hitMask[farC]) {
+            push(child[farC]);
+            return enter(child[nearC]);
+        }
+        if (hitMask[nearC] | hitMask[farC]) return enter(child[hitMask[nearC] ? nearC : farC]);
+        return popNext();
+    }
+
+    bool leaf(uint32_t info, uint32_t ref, uint8_t mask) {
+        const bool bottom = p_.cur.bottom, isInstance = info & nd::kInstanceBit;
+        const uint32_t count = isInstance ? (bottom ? 0u : 1u) : info >> nd::kCountShift;
+        if (count == 0) return popNext();
+        emit(Op::Leaf, ref, count, isInstance);
+        if (isInstance) return enterInstance(ref, mask);
+        for (uint32_t k = 0; k < count; ++k) intersect(ref + k, mask);
+        return popNext();
+    }
+    void intersect(uint32_t tri, uint8_t mask) {
+        const uint32_t addr = accel_.triAddress(tri);
+        const Vec3 v0 = vec(addr), e1 = vec(addr + 16) - v0, e2 = vec(addr + 32) - v0;
+        const bool bottom = p_.cur.bottom;
+        for (uint32_t i = 0; i < p_.count; ++i) {
+            if (!(mask >> i & 1)) continue;
+            Lane& l = p_.lane[i];
+            float t, u, v;
+            if (!intersectTriangle(bottom ? l.ob : l.o, bottom ? l.db : l.d, v0, e1, e2, l.tmin, l.tmax, t, u, v))
+                continue;
+            l.tmax = p_.tmax[i] = t;
+            l.hit.t = t, l.hit.u = u, l.hit.v = v, l.hit.ng = cross(e1, e2);
+            l.hit.prim = rteLoadU32(img_, addr + 12);
+            if (bottom) bottomHitToWorld(l.hit);
+        }
+    }
+    void instanceMatrix(uint32_t addr, float m[3][4]) const {
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 4; ++c) m[r][c] = rteLoadF32(img_, addr + 16 * r + 4 * c);
+    }
+    // World id and normal of a bottom-tree hit (as rte_traverse.cpp's instance()).
+    void bottomHitToWorld(Hit& h) const {
+        const uint32_t addr = accel_.instAddress(p_.instance);
+        float m[3][4];
+        instanceMatrix(addr, m);
+        h.prim += rteLoadU32(img_, addr + 52);
+        const Vec3 n = h.ng;
+        const float det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+                          m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+                          m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+        h.ng = Vec3(m[0][0] * n.x + m[1][0] * n.y + m[2][0] * n.z, m[0][1] * n.x + m[1][1] * n.y + m[2][1] * n.z,
+                    m[0][2] * n.x + m[1][2] * n.y + m[2][2] * n.z) *
+               (1.f / det);
+    }
+    // The geometry unit's other operation: rays into the instance's object space (thesis line 2535).
+    bool enterInstance(uint32_t instance, uint8_t mask) {
+        const uint32_t addr = accel_.instAddress(instance);
+        float m[3][4];
+        instanceMatrix(addr, m);
+        auto apply = [&](const Vec3& v, float w) {
+            return Vec3(m[0][0] * v.x + m[0][1] * v.y + m[0][2] * v.z + m[0][3] * w,
+                        m[1][0] * v.x + m[1][1] * v.y + m[1][2] * v.z + m[1][3] * w,
+                        m[2][0] * v.x + m[2][1] * v.y + m[2][2] * v.z + m[2][3] * w);
+        };
+        Entry e;
+        e.node = rteLoadU32(img_, addr + 48), e.mask = mask, e.bottom = 1;
+        for (uint32_t i = 0; i < p_.count; ++i) {
+            Lane& l = p_.lane[i];
+            if (!(e.mask >> i & 1)) continue;
+            l.ob = apply(l.o, 1.f), l.db = apply(l.d, 0.f), l.invb = rteSafeInverse(l.db);
+            for (int a = 0; a < 3; ++a) p_.org[1][a][i] = l.ob[a], p_.rinv[1][a][i] = l.invb[a];
+            e.lo[i] = l.tmin, e.hi[i] = l.tmax;
+        }
+        p_.instance = instance;
+        return enter(e);
+    }
+};
+
+}  // namespace
+
+void tracePacket(const RteAccel& accel, const uint32_t* treeletOf, bool rayQueues, uint32_t maxStackDepth, Packet& p) {
+    Tracer(accel, treeletOf, rayQueues, maxStackDepth, p).run();
+}
+
+}  // namespace rl::rte_detail

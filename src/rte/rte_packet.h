@@ -1,0 +1,89 @@
+// The functional half of the RTE cycle model (rte_unit.cpp): a packet of up to
+// four rays, and the tracer that runs its whole traversal at once, on the bytes
+// of the memory image with the arithmetic of rte_traverse.cpp, recording the
+// operations the timing model replays (node fetches, leaves, stack pushes and
+// pops, treelet crossings). A packet's traversal depends only on its rays, not
+// on timing, so it can run ahead of the clock, even on another host thread
+// (issue 12 item 5); what the unit reports is unchanged.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <exception>
+#include <vector>
+
+#include "accel/ray.h"
+#include "rte/rte_accel.h"
+#include "rte/rte_unit.h"
+
+namespace rl::rte_detail {
+
+constexpr uint32_t kNoStack = ~0u;
+
+// One ray of a packet: its registers and its ray state buffer entry (closest t, id, barycentrics).
+struct Lane {
+    Vec3 o, d, inv;     // world space
+    Vec3 ob, db, invb;  // the current instance's object space (two-level)
+    float tmin = 0.f, tmax = 0.f;
+    Hit hit;
+    uint32_t tag = 0;
+    uint64_t submit = 0;
+    // Ray queues (RteTreeletQueues::Rays): the ray's own stack from earlier packets (an index the
+    // timing model owns; kNoStack: none) and the instance its bottom-tree entries belong to.
+    uint32_t carried = kNoStack, instance = 0;
+};
+
+// A stack entry: node and, per ray, the interval inside it (36 bytes in hardware).
+struct Entry {
+    uint32_t node = 0;
+    uint8_t mask = 0;    // rays that visit the node
+    uint8_t bottom = 0;  // inside a bottom tree
+    float lo[kRteRaysPerThread] = {}, hi[kRteRaysPerThread] = {};
+};
+
+// What the timing model replays, in order. Node: fetch node `a`, one traversal step.
+// Leaf: `b` geometry operations on records a .. a + b - 1 (`instance`: one ray transformation).
+// Push / Pop: the traversal stack (spills are the timing model's). Park: packet queues only,
+// wait in treelet `a`'s queue. Cross: ray queues, the traversal stopped at Packet::cross.
+// End: the stack is empty.
+enum class Op : uint8_t { Node, Leaf, Push, Pop, Park, Cross, End };
+struct TraceOp {
+    Op op = Op::End;
+    bool instance = false;
+    uint32_t a = 0, b = 0;
+};
+
+struct Packet {
+    Lane lane[kRteRaysPerThread];
+    // The B-KD step's operands across the 4 rays (level 0 world, 1 bottom tree), so the
+    // slab clip of a node is a branch-free loop over the lanes.
+    float org[2][3][kRteRaysPerThread] = {}, rinv[2][3][kRteRaysPerThread] = {};
+    float tmax[kRteRaysPerThread] = {};
+    uint32_t count = 0;
+    Entry cur;                 // where the traversal starts, then where it is
+    Entry cross;               // Op::Cross: the entry in the other treelet
+    std::vector<Entry> stack;  // bottom ... top
+    uint32_t treelet = 0;      // the treelet the traversal is in
+    uint32_t instance = 0;     // the instance whose bottom tree the rays are in
+    std::vector<TraceOp> ops;  // the recorded traversal
+    // Who traces it (rte_unit.cpp's TraceWorker): queued, being traced, done; what the tracer threw.
+    std::atomic<uint32_t> traceState{2};
+    std::exception_ptr traceError;
+
+    void setLane(uint32_t k, const Lane& l) {
+        lane[k] = l;
+        for (int a = 0; a < 3; ++a) {
+            org[0][a][k] = l.o[a], rinv[0][a][k] = l.inv[a];
+            org[1][a][k] = l.ob[a], rinv[1][a][k] = l.invb[a];
+        }
+        tmax[k] = l.tmax;
+    }
+};
+
+Vec3 rteSafeInverse(const Vec3& d);
+
+// Runs `p`'s traversal from p.cur until its stack is empty or (ray queues) it crosses into
+// another treelet, filling p.ops. Treelets: null when off. Throws on a stack deeper than maxStackDepth.
+void tracePacket(const RteAccel& accel, const uint32_t* treeletOf, bool rayQueues, uint32_t maxStackDepth, Packet& p);
+
+}  // namespace rl::rte_detail
