@@ -5,6 +5,7 @@
 // fetched, a Child BVH node its two children's boxes (thesis 3.3.3).
 #include "rte/rte_packet.h"
 
+#include <bit>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -54,7 +55,9 @@ class Tracer {
     uint32_t maxDepth_;
     Packet& p_;
 
-    void emit(Op op, uint32_t a = 0, uint32_t b = 0, bool instance = false) { p_.ops.push_back({op, instance, a, b}); }
+    void emit(Op op, uint32_t a = 0, uint32_t b = 0, bool instance = false) {
+        p_.ops.push_back({op, instance, uint16_t(b), a});
+    }
     Vec3 vec(uint32_t addr) const {
         return {rteLoadF32(img_, addr), rteLoadF32(img_, addr + 4), rteLoadF32(img_, addr + 8)};
     }
@@ -83,8 +86,9 @@ class Tracer {
             emit(Op::Pop);
             Entry e = p_.stack.back();
             p_.stack.pop_back();
-            for (uint32_t i = 0; i < p_.count; ++i)
-                if ((e.mask >> i & 1) && e.lo[i] > p_.lane[i].tmax) e.mask &= uint8_t(~(1u << i));
+            uint32_t culled = 0;  // lanes (masked or not) whose closest hit is before the entry
+            for (uint32_t i = 0; i < kRteRaysPerThread; ++i) culled |= uint32_t(e.lo[i] > p_.tmax[i]) << i;
+            e.mask &= uint8_t(~culled);
             if (e.mask) return enter(e);
         }
         emit(Op::End);
@@ -99,10 +103,7 @@ class Tracer {
     }
     // Near child first by the packet's majority direction along the split axis.
     bool leftFirst(uint8_t mask, uint32_t axis, bool bottom) const {
-        uint32_t pos = 0, n = 0;
-        for (uint32_t i = 0; i < p_.count; ++i)
-            if (mask >> i & 1) ++n, pos += (bottom ? p_.lane[i].db : p_.lane[i].d)[axis] >= 0.f;
-        return 2 * pos >= n;
+        return 2 * std::popcount(unsigned(mask & p_.dirPos[bottom][axis])) >= std::popcount(unsigned(mask));
     }
 
     // The node p.cur as the traversal unit sees it once fetched. False: the trace ends.
@@ -176,6 +177,8 @@ class Tracer {
         const bool bottom = p_.cur.bottom, isInstance = info & nd::kInstanceBit;
         const uint32_t count = isInstance ? (bottom ? 0u : 1u) : info >> nd::kCountShift;
         if (count == 0) return popNext();
+        if (count > 0xffffu)
+            throw std::runtime_error("RTE leaf of " + std::to_string(count) + " triangles (at most 65535)");
         emit(Op::Leaf, ref, count, isInstance);
         if (isInstance) return enterInstance(ref, mask);
         for (uint32_t k = 0; k < count; ++k) intersect(ref + k, mask);
@@ -231,7 +234,10 @@ class Tracer {
             Lane& l = p_.lane[i];
             if (!(e.mask >> i & 1)) continue;
             l.ob = apply(l.o, 1.f), l.db = apply(l.d, 0.f), l.invb = rteSafeInverse(l.db);
-            for (int a = 0; a < 3; ++a) p_.org[1][a][i] = l.ob[a], p_.rinv[1][a][i] = l.invb[a];
+            for (int a = 0; a < 3; ++a) {
+                p_.org[1][a][i] = l.ob[a], p_.rinv[1][a][i] = l.invb[a];
+                p_.setDir(1, a, i, l.db[a]);
+            }
             e.lo[i] = l.tmin, e.hi[i] = l.tmax;
         }
         p_.instance = instance;

@@ -47,11 +47,13 @@ struct Entry {
 // wait in treelet `a`'s queue. Cross: ray queues, the traversal stopped at Packet::cross.
 // End: the stack is empty.
 enum class Op : uint8_t { Node, Leaf, Push, Pop, Park, Cross, End };
-struct TraceOp {
+struct TraceOp {  // 8 bytes: the clock streams them, often from another core's cache
     Op op = Op::End;
     bool instance = false;
-    uint32_t a = 0, b = 0;
+    uint16_t b = 0;  // a leaf's records (at most 65535; the tracer checks)
+    uint32_t a = 0;
 };
+static_assert(sizeof(TraceOp) == 8);
 
 struct Packet {
     Lane lane[kRteRaysPerThread];
@@ -70,13 +72,20 @@ struct Packet {
     std::atomic<uint32_t> traceState{2};
     std::exception_ptr traceError;
 
+    // Per level and axis, the lanes whose direction is not negative (the near-child vote).
+    uint8_t dirPos[2][3] = {};
+
     void setLane(uint32_t k, const Lane& l) {
         lane[k] = l;
         for (int a = 0; a < 3; ++a) {
             org[0][a][k] = l.o[a], rinv[0][a][k] = l.inv[a];
             org[1][a][k] = l.ob[a], rinv[1][a][k] = l.invb[a];
+            setDir(0, a, k, l.d[a]), setDir(1, a, k, l.db[a]);
         }
         tmax[k] = l.tmax;
+    }
+    void setDir(int level, int axis, uint32_t k, float d) {
+        dirPos[level][axis] = uint8_t((dirPos[level][axis] & ~(1u << k)) | uint32_t(d >= 0.f) << k);
     }
 };
 

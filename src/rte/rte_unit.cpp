@@ -13,10 +13,10 @@
 
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <cmath>
 #include <exception>
 #include <functional>
-#include <mutex>
 #include <queue>
 #include <string>
 #include <thread>
@@ -60,7 +60,7 @@ struct RayEntry {
 // What the clock knows of a packet: where it is in its recorded traversal, its stack as the
 // on-chip memory sees it, the leaf the geometry unit works on, the queue it waits in.
 struct PacketTiming {
-    uint32_t cursor = 0;  // next op of Packet::ops
+    const TraceOp* op = nullptr;  // next op of Packet::ops (null: the first, once traced)
     uint32_t stackSize = 0, onChip = 0;
     uint32_t treelet = 0;
     uint32_t leafFirst = 0, leafCount = 0, issued = 0, inFlight = 0;
@@ -101,30 +101,89 @@ struct Ring {
         if (full()) grow();
         buf[(head + count++) & mask] = x;
     }
+    void pushBounded(const T& x) { buf[(head + count++) & mask] = x; }  // the caller knows it is not full
     void pushFront(const T& x) {
         if (full()) grow();
         head = (head + mask) & mask, buf[head] = x, ++count;
     }
 };
 
-// Threads waiting for a pipeline: those whose data is there, oldest first, and those
-// whose data is on its way. mature() moves the arrived ones over at the start of a cycle,
-// so the order is that of (arrival cycle, request order), as one priority queue would give.
-struct ReadyQueue {
-    WaitQueue future;
-    Ring<uint32_t> now;
-    void mature(uint64_t cycle) {
-        while (!future.empty() && std::get<0>(future.top()) <= cycle) now.push(std::get<2>(future.top())), future.pop();
+// Threads waiting for a cycle: for their data (to enter the traversal or geometry pipeline) or
+// for a spilled stack entry. A wheel of kSlots cycles keeps each cycle's waiters in request
+// order (pushes come in request order); waits beyond the wheel go to a heap, merged back by
+// request order. mature() hands over what is due in (cycle, request) order, as one priority
+// queue per kind would, without its log n per thread.
+class WaitWheel {
+ public:
+    enum Kind : uint8_t { Traversal, Geometry, Stack };
+    static constexpr uint32_t kSlots = 1024;
+
+    void init(uint32_t threads) {
+        link_.assign(threads, -1), kind_.assign(threads, Traversal), seq_.assign(threads, 0);
+        std::fill(std::begin(head_), std::end(head_), -1), std::fill(std::begin(tail_), std::end(tail_), -1);
+        std::fill(std::begin(bits_), std::end(bits_), 0ull);
     }
-    void push(uint64_t ready, uint64_t cycle, uint64_t seq, uint32_t th) {
-        if (ready <= cycle)
-            now.push(th);
+    bool empty() const { return queued_ == 0 && far_.empty(); }
+    // `ready` > `now` (the cycle being ticked).
+    void push(uint64_t ready, uint64_t now, uint64_t seq, uint32_t th, Kind k) {
+        kind_[th] = k, seq_[th] = seq;
+        if (ready - now >= kSlots) return far_.emplace(ready, seq, th);
+        const uint32_t s = uint32_t(ready) & (kSlots - 1);
+        link_[th] = -1;
+        if (tail_[s] < 0)
+            head_[s] = int32_t(th), bits_[s >> 6] |= 1ull << (s & 63);
         else
-            future.emplace(ready, seq, th);
+            link_[uint32_t(tail_[s])] = int32_t(th);
+        tail_[s] = int32_t(th), ++queued_;
     }
-    bool empty() const { return now.empty() && future.empty(); }
-    uint64_t next(uint64_t cycle) const {
-        return !now.empty() ? cycle : future.empty() ? ~0ull : std::get<0>(future.top());
+    // The earliest cycle anyone waits for (kNever: none); no wait is before `now` (the next cycle to tick).
+    uint64_t earliest(uint64_t now) const {
+        uint64_t t = far_.empty() ? ~0ull : std::get<0>(far_.top());
+        if (queued_ == 0) return t;
+        const uint32_t start = uint32_t(now) & (kSlots - 1);
+        for (uint32_t k = 0; k <= kSlots / 64; ++k) {  // word by word from `start`, once around
+            const uint32_t w = ((start >> 6) + k) & (kSlots / 64 - 1);
+            uint64_t m = bits_[w];
+            if (k == 0) m &= ~0ull << (start & 63);
+            if (k == kSlots / 64) m &= (start & 63) ? ~(~0ull << (start & 63)) : 0ull;
+            if (!m) continue;
+            const uint32_t s = (w << 6) | uint32_t(std::countr_zero(m));
+            return std::min(t, now + ((s - start) & (kSlots - 1)));
+        }
+        return t;
+    }
+    // Calls due(thread, kind) for every wait for `cycle`, in request order (no wait is earlier).
+    template <class Due>
+    void mature(uint64_t cycle, Due&& due) {
+        const uint32_t s = uint32_t(cycle) & (kSlots - 1);
+        int32_t th = (bits_[s >> 6] >> (s & 63) & 1) ? head_[s] : -1;
+        if (th >= 0) {
+            head_[s] = tail_[s] = -1, bits_[s >> 6] &= ~(1ull << (s & 63));
+        }
+        while (!far_.empty() && std::get<0>(far_.top()) <= cycle) {  // merge the far ones in by request order
+            const auto [ready, seq, f] = far_.top();
+            far_.pop();
+            while (th >= 0 && seq_[uint32_t(th)] < seq) th = dueNext(uint32_t(th), due);
+            due(f, kind_[f]);
+        }
+        while (th >= 0) th = dueNext(uint32_t(th), due);
+    }
+
+ private:
+    int32_t head_[kSlots], tail_[kSlots];
+    uint64_t bits_[kSlots / 64];  // slots with waiters
+    std::vector<int32_t> link_;   // per thread: the next in its slot
+    std::vector<Kind> kind_;
+    std::vector<uint64_t> seq_;
+    uint32_t queued_ = 0;
+    WaitQueue far_;
+
+    template <class Due>
+    int32_t dueNext(uint32_t th, Due& due) {
+        const int32_t next = link_[th];
+        --queued_;
+        due(th, kind_[th]);
+        return next;
     }
 };
 
@@ -142,41 +201,53 @@ struct Buffered {
 // Traces packets on a host thread of its own, ahead of the clock (rte_packet.h): the clock
 // queues a packet when its rays are fixed (the IO unit reads it) and needs its trace a memory
 // latency later, when a thread takes it. Whoever comes first traces it, so the clock never
-// waits on a busy worker; results do not depend on who did.
+// waits on a busy worker; results do not depend on who did. The queue is a single-producer
+// single-consumer ring and the worker spins while work comes in, so that handing over a packet
+// costs no system call; it sleeps after kIdleSpins empty polls.
 class TraceWorker {
  public:
     using Trace = std::function<void(Packet&)>;
-    explicit TraceWorker(Trace trace) : trace_(std::move(trace)), thread_([this] { loop(); }) {}
+    explicit TraceWorker(Trace trace) : trace_(std::move(trace)), ring_(kCapacity), thread_([this] { loop(); }) {}
     ~TraceWorker() {
         stop_.store(true);
-        pushed_.fetch_add(1);
-        pushed_.notify_one();
+        wakeups_.fetch_add(1);
+        wakeups_.notify_one();
         thread_.join();
     }
     void submit(Packet* p) {
         p->traceState.store(kQueued, std::memory_order_relaxed);
-        std::lock_guard<std::mutex> lock(mutex_);
-        jobs_.push(p);
-        pushed_.fetch_add(1, std::memory_order_release);
-        pushed_.notify_one();
+        const uint64_t t = tail_.load(std::memory_order_relaxed);
+        if (t - head_.load(std::memory_order_acquire) == kCapacity) return;  // full: wait() traces it
+        ring_[t & (kCapacity - 1)] = p;
+        tail_.store(t + 1);  // seq_cst, as `sleeping_` below: the worker sees the packet or is woken
+        if (sleeping_.load()) {
+            wakeups_.fetch_add(1);
+            wakeups_.notify_one();
+        }
     }
     // The trace of `p` is complete when this returns; rethrows what the tracer threw.
     void wait(Packet& p) {
         if (claim(p)) run(p);
-        for (int spins = 0; p.traceState.load(std::memory_order_acquire) != kDone; ++spins)
-            if (spins > 64) std::this_thread::yield();
+        while (p.traceState.load(std::memory_order_acquire) != kDone) pause();
         if (p.traceError) std::rethrow_exception(std::exchange(p.traceError, nullptr));
     }
 
  private:
     static constexpr uint32_t kQueued = 0, kTracing = 1, kDone = 2;
+    static constexpr uint64_t kCapacity = 4096;
+    static constexpr int kIdleSpins = 1 << 16;
     Trace trace_;
-    std::mutex mutex_;
-    Ring<Packet*> jobs_;
-    std::atomic<uint64_t> pushed_{0};
-    std::atomic<bool> stop_{false};
+    std::vector<Packet*> ring_;
+    std::atomic<uint64_t> head_{0}, tail_{0};
+    std::atomic<bool> sleeping_{false}, stop_{false};
+    std::atomic<uint32_t> wakeups_{0};
     std::thread thread_;
 
+    static void pause() {
+#if defined(__x86_64__)
+        __builtin_ia32_pause();
+#endif
+    }
     static bool claim(Packet& p) {
         uint32_t expected = kQueued;
         return p.traceState.compare_exchange_strong(expected, kTracing, std::memory_order_acq_rel);
@@ -190,20 +261,25 @@ class TraceWorker {
         p.traceState.store(kDone, std::memory_order_release);
     }
     void loop() {
-        uint64_t seen = 0;
-        while (!stop_.load()) {
-            Packet* p = nullptr;
-            {
-                std::lock_guard<std::mutex> lock(mutex_);
-                if (!jobs_.empty()) p = jobs_.front(), jobs_.pop();
-            }
-            if (p) {
+        int idle = 0;
+        while (!stop_.load(std::memory_order_relaxed)) {
+            const uint64_t h = head_.load(std::memory_order_relaxed);
+            if (h != tail_.load(std::memory_order_acquire)) {
+                Packet* p = ring_[h & (kCapacity - 1)];
+                head_.store(h + 1, std::memory_order_release);
                 if (claim(*p)) run(*p);
+                idle = 0;
                 continue;
             }
-            uint64_t now = pushed_.load(std::memory_order_acquire);
-            if (now == seen) pushed_.wait(now);
-            seen = pushed_.load();
+            if (++idle < kIdleSpins) {
+                pause();
+                continue;
+            }
+            const uint32_t seen = wakeups_.load();
+            sleeping_.store(true);
+            if (head_.load() == tail_.load() && !stop_.load()) wakeups_.wait(seen);
+            sleeping_.store(false);
+            idle = 0;
         }
     }
 };
@@ -221,13 +297,16 @@ struct RteUnit::Impl {
 
     Ring<InputRay> input;
     std::vector<std::unique_ptr<Packet>> pool;  // stable addresses: the trace worker holds them
-    std::vector<PacketTiming> timing;           // per packet, the clock's side
+    std::vector<PacketTiming> timing;           // per packet, the clock's side while it waits in a queue
+    std::vector<PacketTiming> thr;              // per hardware thread, its packet's while it runs
     std::vector<uint32_t> freePackets;
     std::vector<int32_t> threadPacket;  // -1: idle
     std::vector<uint32_t> idleThreads;
     uint32_t activeThreads = 0;
-    ReadyQueue travReady, geomReady;
-    WaitQueue wake;  // threads waiting for a spilled stack entry
+    // Threads whose data is there, oldest first (one enters each pipeline per cycle), threads whose
+    // spilled stack entry is back, and threads waiting for either.
+    Ring<uint32_t> travNow, geomNow, wakeNow;
+    WaitWheel waits;
     Ring<InFlight> travPipe, geomPipe;
     Ring<Buffered> ioBuffer;  // packets read ahead by the IO unit
     std::vector<RteResult> results;
@@ -264,9 +343,11 @@ struct RteUnit::Impl {
                                         std::to_string(cfg.maxStackDepth + 1));
         stackCap = cfg.onChipStackEntriesPerThread();
         threadPacket.assign(cfg.threads, -1);
+        thr.resize(cfg.threads);
         for (uint32_t t = cfg.threads; t-- > 0;) idleThreads.push_back(t);
         input.init(1024);
-        travReady.now.init(cfg.threads), geomReady.now.init(cfg.threads);
+        travNow.init(cfg.threads), geomNow.init(cfg.threads), wakeNow.init(cfg.threads);
+        waits.init(cfg.threads);
         travPipe.init(cfg.traversalLatency + 1), geomPipe.init(cfg.geometryLatency + 1);
         ioBuffer.init(cfg.ioBufferPackets);
         treelets = cfg.treelets && !a.treeletBytes.empty();
@@ -286,7 +367,7 @@ struct RteUnit::Impl {
         rte_detail::tracePacket(accel, treelets ? accel.treeletOf.data() : nullptr, rayQueues, cfg.maxStackDepth, p);
     }
     Packet& packetOf(uint32_t th) { return *pool[uint32_t(threadPacket[th])]; }
-    PacketTiming& timingOf(uint32_t th) { return timing[uint32_t(threadPacket[th])]; }
+    PacketTiming& timingOf(uint32_t th) { return thr[th]; }
 
     // ---- memory hierarchy ----
     uint64_t memAccess(uint64_t addr, uint32_t bytes, bool write, Source src, uint64_t cycle) {
@@ -305,34 +386,43 @@ struct RteUnit::Impl {
         return std::max(ready, cycle + cfg.l2Latency);
     }
     // Reads [addr, addr + bytes) through an L1; returns the cycle all its lines are there.
-    uint64_t readL1(RteCache& cache, RteCacheStats& s, bool vertex, uint32_t addr, uint32_t bytes) {
+    template <bool kVertex>
+    uint64_t readL1(RteCache& cache, RteCacheStats& s, uint32_t addr, uint32_t bytes) {
         s.bytesServed += bytes;
         uint64_t ready = now;
         const uint32_t lb = cache.lineBytes();
-        for (uint32_t a = addr & ~(lb - 1); a < addr + bytes; a += lb)
-            ready = std::max(
-                ready, cache.access(a, now, s, [&](uint64_t line, uint64_t c) { return fillL1(line, lb, vertex, c); }));
+        auto fill = [this, lb](uint64_t line, uint64_t c) { return fillL1(line, lb, kVertex, c); };
+        for (uint32_t a = addr & ~(lb - 1), end = addr + bytes; a < end; a += lb) {
+            const uint64_t r = cache.access(a, now, s, fill);
+            ready = r > ready ? r : ready;
+        }
         return ready;
     }
 
     // ---- thread scheduling: replaying the packet's recorded traversal ----
     void fetchNode(uint32_t th, uint32_t node) {
-        uint64_t ready = readL1(nodeL1, st.nodeL1, false, accel.nodeAddress(node), accel.nodeSize);
-        travReady.push(ready, now, seq++, th);
+        uint64_t ready = readL1<false>(nodeL1, st.nodeL1, accel.nodeAddress(node), accel.nodeSize);
+        if (ready <= now)
+            travNow.pushBounded(th);
+        else
+            waits.push(ready, now, seq++, th, WaitWheel::Traversal);
     }
     void fetchRecord(uint32_t th, uint64_t notBefore) {
         const PacketTiming& t = timingOf(th);
         uint32_t addr = t.instanceOp ? accel.instAddress(t.leafFirst) : accel.triAddress(t.leafFirst + t.issued);
         uint32_t bytes = t.instanceOp ? kRteInstanceSize : kRteTriSize;
-        uint64_t ready = readL1(vertexL1, st.vertexL1, true, addr, bytes);
-        geomReady.push(std::max(ready, notBefore), now, seq++, th);
+        uint64_t ready = std::max(readL1<true>(vertexL1, st.vertexL1, addr, bytes), notBefore);
+        if (ready <= now)
+            geomNow.pushBounded(th);
+        else
+            waits.push(ready, now, seq++, th, WaitWheel::Geometry);
     }
     // Runs the packet's ops up to the next one that takes a unit, memory or a queue.
     void step(uint32_t th) {
-        const Packet& p = packetOf(th);
-        PacketTiming& t = timingOf(th);
+        PacketTiming& t = thr[th];
         for (;;) {
-            const TraceOp& op = p.ops[t.cursor];
+            const TraceOp& op = *t.op;
+            __builtin_prefetch(&op + 16);  // host-side: the trace was written on the tracer's core
             switch (op.op) {
                 case Op::Push:  // the bottom-most on-chip entry (or this one, without stack memory) goes to memory
                     if (t.onChip < stackCap) {
@@ -341,27 +431,27 @@ struct RteUnit::Impl {
                         memAccess(0, cfg.stackEntryBytes, true, Source::Stack, now);
                         st.stackSpillBytes += cfg.stackEntryBytes;
                     }
-                    ++t.stackSize, ++t.cursor;
+                    ++t.stackSize, ++t.op;
                     st.maxStackDepth = std::max<uint64_t>(st.maxStackDepth, t.stackSize);
                     continue;
                 case Op::Pop:
                     if (t.onChip == 0) {  // the top entry was spilled: read it back, then pop
                         uint64_t ready = memAccess(0, cfg.stackEntryBytes, false, Source::Stack, now);
                         st.stackSpillBytes += cfg.stackEntryBytes;
-                        wake.emplace(ready, seq++, th);
+                        waits.push(ready, now, seq++, th, WaitWheel::Stack);
                         return;
                     }
-                    --t.onChip, --t.stackSize, ++t.cursor;
+                    --t.onChip, --t.stackSize, ++t.op;
                     continue;
                 case Op::Node:
-                    ++t.cursor;
+                    ++t.op;
                     return fetchNode(th, op.a);
                 case Op::Leaf:
-                    ++t.cursor;
+                    ++t.op;
                     t.instanceOp = op.instance, t.leafFirst = op.a, t.leafCount = op.b, t.issued = t.inFlight = 0;
                     return fetchRecord(th, now);
                 case Op::Park:
-                    ++t.cursor;
+                    ++t.op;
                     return park(th, op.a);
                 case Op::Cross:
                     return dissolve(th);
@@ -417,6 +507,7 @@ struct RteUnit::Impl {
         uint32_t id = uint32_t(threadPacket[th]);
         const Packet& p = *pool[id];
         PacketTiming& t = timing[id];
+        t = thr[th];
         uint32_t bytes = parkedBytes(p, t);
         memAccess(0, bytes, true, Source::Rays, now);
         st.rayBytes += bytes;
@@ -604,7 +695,7 @@ struct RteUnit::Impl {
         }
         if (traceNow) {
             Packet& p = *pool[id];
-            timing[id].cursor = 0;
+            timing[id].op = nullptr;
             if (worker)
                 worker->submit(&p);
             else
@@ -612,7 +703,7 @@ struct RteUnit::Impl {
         }
         st.rayBytes += bytes;
         ++buffered;
-        ioBuffer.push({id, memAccess(0, bytes, false, Source::Rays, now)});
+        ioBuffer.pushBounded({id, memAccess(0, bytes, false, Source::Rays, now)});
     }
     // Hands the oldest buffered packet whose data has arrived to an idle thread (one per cycle).
     void deliver() {
@@ -627,7 +718,9 @@ struct RteUnit::Impl {
         threadPacket[th] = int32_t(id);
         Packet& p = *pool[id];
         if (worker) worker->wait(p);
-        PacketTiming& t = timing[id];
+        PacketTiming& t = thr[th];
+        t = timing[id];
+        if (!t.op) t.op = p.ops.data();
         t.onChip = std::min(t.stackSize, stackCap);
         step(th);
     }
@@ -650,41 +743,44 @@ struct RteUnit::Impl {
     void tick() {
         ++st.cyclesTicked;
         progressed = false;
-        travReady.mature(now), geomReady.mature(now);
-        while (!travPipe.empty() && travPipe.front().done == now) {
+        waits.mature(now, [this](uint32_t th, WaitWheel::Kind k) {
+            (k == WaitWheel::Traversal ? travNow : k == WaitWheel::Geometry ? geomNow : wakeNow).push(th);
+        });
+        // One thread enters each pipeline per cycle, so at most one leaves it.
+        if (!travPipe.empty() && travPipe.front().done == now) {
             uint32_t th = travPipe.front().thread;
             travPipe.pop();
             step(th);
             progressed = true;
         }
-        while (!geomPipe.empty() && geomPipe.front().done == now) {
+        if (!geomPipe.empty() && geomPipe.front().done == now) {
             uint32_t th = geomPipe.front().thread;
             geomPipe.pop();
             completeGeometry(th);
             progressed = true;
         }
-        while (!wake.empty() && std::get<0>(wake.top()) <= now) {
-            uint32_t th = std::get<2>(wake.top());
-            wake.pop();
+        while (!wakeNow.empty()) {
+            uint32_t th = wakeNow.front();
+            wakeNow.pop();
             wakeUp(th);
             progressed = true;
         }
         deliver();
         prefetch();
-        if (!travReady.now.empty()) {
-            uint32_t th = travReady.now.front();
-            travReady.now.pop();
-            travPipe.push({now + cfg.traversalLatency, th});
+        if (!travNow.empty()) {
+            uint32_t th = travNow.front();
+            travNow.pop();
+            travPipe.pushBounded({now + cfg.traversalLatency, th});
             ++st.traversalSteps;
             progressed = true;
         } else {
             ++st.traversalIdleCycles;
         }
-        if (!geomReady.now.empty()) {
-            uint32_t th = geomReady.now.front();
-            geomReady.now.pop();
+        if (!geomNow.empty()) {
+            uint32_t th = geomNow.front();
+            geomNow.pop();
             PacketTiming& t = timingOf(th);
-            geomPipe.push({now + cfg.geometryLatency, th});
+            geomPipe.pushBounded({now + cfg.geometryLatency, th});
             ++t.issued, ++t.inFlight, ++st.geometryOps;
             if (t.issued < t.leafCount) fetchRecord(th, now + 1);  // the leaf's next triangle
             progressed = true;
@@ -693,19 +789,18 @@ struct RteUnit::Impl {
         }
         if (progressed) lastProgress = now;
         ++now;
-        if (busy() && now - lastProgress > cfg.watchdogCycles)
+        if (now - lastProgress > cfg.watchdogCycles && busy())
             throw RteDeadlock(describe("watchdog: no progress for " + std::to_string(cfg.watchdogCycles) + " cycles"));
     }
     bool busy() const { return !input.empty() || activeThreads > 0 || parkedPackets > 0 || buffered > 0; }
     uint64_t nextEvent() const {
-        if (canPrefetch()) return now;
+        if (!travNow.empty() || !geomNow.empty() || canPrefetch()) return now;
         uint64_t t = kNever;
         if (!idleThreads.empty() && !ioBuffer.empty()) t = std::min(t, ioBuffer.front().ready);
         if (!travPipe.empty()) t = std::min(t, travPipe.front().done);
         if (!geomPipe.empty()) t = std::min(t, geomPipe.front().done);
-        if (!wake.empty()) t = std::min(t, std::get<0>(wake.top()));
-        t = std::min(t, travReady.next(now));
-        t = std::min(t, geomReady.next(now));
+        if (t <= now) return now;
+        t = std::min(t, waits.earliest(now));
         return t == kNever ? t : std::max(t, now);
     }
     std::string describe(const std::string& why) const {
