@@ -22,11 +22,13 @@ namespace rl {
 
 class RteCache {
  public:
-    explicit RteCache(const RteCacheConfig& c) : ways_(c.ways), lineBytes_(c.lineBytes) {
+    // `compact`: 4-way caches take the compact form (tests compare it with the general one).
+    explicit RteCache(const RteCacheConfig& c, bool compact = true)
+        : ways_(c.ways), lineBytes_(c.lineBytes), compact4_(compact && c.ways == 4) {
         lineShift_ = 0;
         while ((1u << lineShift_) < c.lineBytes) ++lineShift_;
         sets_ = c.sizeBytes / (c.ways * c.lineBytes);
-        if (ways_ == 4) {  // the thesis's caches: the compact form below
+        if (compact4_) {  // the thesis's caches: the compact form below
             tag4_.assign(size_t(sets_) * 4, kEmpty), order4_.assign(sets_, kOrder0), pending4_.assign(sets_, 0);
             ready4_.assign(size_t(sets_) * 4, 0);
             return;
@@ -37,6 +39,8 @@ class RteCache {
     }
 
     uint32_t lineBytes() const { return lineBytes_; }
+    // Tests: start the general form's LRU clock at `c`, to exercise its renumbering at the wrap.
+    void startClockAt(uint32_t c) { clock_ = c; }
     uint64_t lineOf(uint64_t addr) const { return addr >> lineShift_; }
 
     // Accesses the line holding `addr` at cycle `now`; returns the cycle its data is
@@ -45,7 +49,7 @@ class RteCache {
     template <class Fill>
     uint64_t access(uint64_t addr, uint64_t now, RteCacheStats& st, Fill&& fill) {
         const uint32_t line = uint32_t(addr >> lineShift_);  // images are below 4 GiB (rte_accel.h)
-        if (ways_ == 4) return access4(line, now, st, fill);
+        if (compact4_) return access4(line, now, st, fill);
         uint32_t* tag = &words_[size_t(line & (sets_ - 1)) * stride_];
         uint32_t* used = tag + ways_;
         uint64_t* ready = reinterpret_cast<uint64_t*>(used + ways_);
@@ -71,7 +75,9 @@ class RteCache {
 
  private:
     static constexpr uint32_t kEmpty = ~0u;  // no line index reaches it
-    uint32_t ways_, lineBytes_, lineShift_ = 0, sets_ = 1, stride_ = 4;
+    uint32_t ways_, lineBytes_;
+    bool compact4_;
+    uint32_t lineShift_ = 0, sets_ = 1, stride_ = 4;
     uint32_t clock_ = 0;
     std::vector<uint32_t> words_;
 

@@ -51,6 +51,9 @@ nlohmann::json rteStatsJson(const RteStats& s, const RteConfig& c) {
     j["queue_switches"] = s.queueSwitches;
     j["avg_queue_size"] = s.averageQueueSize();
     j["treelet_crossings"] = s.treeletCrossings;
+    j["treelet_queues"] = rteTreeletQueuesName(c.treeletQueues);
+    j["rays_queued"] = s.raysQueued;
+    j["packets_reformed"] = s.packetsReformed;
     j["stack_spill_bytes"] = s.stackSpillBytes;
     j["max_stack_depth"] = s.maxStackDepth;
     j["ray_bytes"] = s.rayBytes;
@@ -98,6 +101,10 @@ std::string rteStatsTable(const RteStats& s, const RteConfig& c,
     rows.push_back({"Latency [cycles]", fmt("%.0f", s.averageLatency())});
     rows.push_back({"Queue switches", c.treelets ? std::to_string(s.queueSwitches) : "-"});
     rows.push_back({"Avg. queue size", c.treelets ? fmt("%.1f", s.averageQueueSize()) : "-"});
+    rows.push_back({"Treelet crossings (rays queued / packets re-formed)",
+                    c.treelets ? std::to_string(s.treeletCrossings) + " (" + std::to_string(s.raysQueued) + " / " +
+                                     std::to_string(s.packetsReformed) + ")"
+                               : "-"});
     rows.push_back({"Throughput [MRays/s]", fmt("%.2f", s.mraysPerSecond(ghz))});
     rows.push_back({"Rays", std::to_string(s.rays)});
     rows.push_back({"Cycles", std::to_string(s.cycles)});

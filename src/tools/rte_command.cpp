@@ -23,7 +23,7 @@ namespace {
 
 struct RteArgs {
     SceneArgs scene;
-    std::string workload = "ao16", shader = "tail", treelets, l2, accel = "bkd", bkdBuilder = "sah";
+    std::string workload = "ao16", shader = "tail", treelets, l2, accel = "bkd", bkdBuilder = "sah", treeletQueues;
     std::string config, json, output, instances = "auto";
     float aoRadius = kRteDefaultAoRadius;
     uint32_t seed = 0, spp = 1, maxDepth = 0;
@@ -56,6 +56,7 @@ RteConfig makeConfig(const RteArgs& a) {
     if (!a.config.empty()) loadRteConfig(a.config, c);
     if (!a.treelets.empty()) c.treelets = parseOnOff(a.treelets, "--treelets");
     if (!a.l2.empty()) c.l2 = parseOnOff(a.l2, "--l2");
+    if (!a.treeletQueues.empty()) c.treeletQueues = parseRteTreeletQueues(a.treeletQueues, "--treelet-queues");
     for (auto& [option, apply] : a.overrides)
         if (option->count()) apply(c);
     validateRteConfig(c);
@@ -98,9 +99,11 @@ void runRte(const RteArgs& a) {
     const double simSeconds = r.simSeconds;
     const double raysPerHostSecond = simSeconds > 0 ? double(st.rays) / simSeconds : 0.0;
     const double cyclesPerHostSecond = simSeconds > 0 ? double(st.cycles) / simSeconds : 0.0;
+    const std::string treelets =
+        cfg.treelets ? std::string("on (queues of ") + rteTreeletQueuesName(cfg.treeletQueues) + ")" : "off";
     std::printf("raylab rte: %s, %s, %s shader, %s (%s build), treelets %s, L2 %s, %dx%d, %u spp\n",
                 a.scene.spec.c_str(), a.workload.c_str(), rteShaderName(wo.shader), rteAccelName(kind), builder,
-                cfg.treelets ? "on" : "off", cfg.l2 ? "on" : "off", int(r.width), int(r.height), wo.spp);
+                treelets.c_str(), cfg.l2 ? "on" : "off", int(r.width), int(r.height), wo.spp);
     const std::string twoLevel = r.twoLevel ? std::to_string(r.instances) + " / " + std::to_string(r.bottomTrees) +
                                                   " / " + std::to_string(r.worldTriangles)
                                             : "no (flattened)";
@@ -185,6 +188,8 @@ void addRteCommand(CLI::App& app) {
         ->capture_default_str();
     cmd->add_option("--treelets", a->treelets, "Treelets with the lazy scheduler: on|off (default: config, off)");
     cmd->add_option("--l2", a->l2, "The 1 MB L2 cache: on|off (default: config, off)");
+    cmd->add_option("--treelet-queues", a->treeletQueues,
+                    "What waits in a treelet's queue: rays (the thesis's, default) or packets (parked whole)");
     cmd->add_option("--accel", a->accel, "bkd, node-bvh or child-bvh")->capture_default_str();
     cmd->add_option("--bkd-builder", a->bkdBuilder,
                     "B-KD tree builder: sah (its own SAH over B-KD regions) or bvh (converted from the BVH)")

@@ -49,6 +49,9 @@ TEST(RteCli, WritesJsonWithTheRequiredKeys) {
                             "ray_latency_cycles",
                             "queue_switches",
                             "avg_queue_size",
+                            "treelet_queues",
+                            "rays_queued",
+                            "packets_reformed",
                             "stack_spill_bytes",
                             "sim_rays_per_host_s",
                             "sim_cycles_per_host_s",
@@ -61,6 +64,8 @@ TEST(RteCli, WritesJsonWithTheRequiredKeys) {
     EXPECT_GT(j["rays"].get<uint64_t>(), 16u * 16u);
     EXPECT_TRUE(j["config"]["treelets"].get<bool>());  // the Cornell box is one treelet: no switches
     EXPECT_TRUE(j["config"]["l2"].get<bool>());
+    EXPECT_EQ(j["config"]["treeletQueues"].get<std::string>(), "rays");  // the thesis's model by default
+    EXPECT_EQ(j["treelet_queues"].get<std::string>(), "rays");
     rl::Image img = rl::loadImage(exr.string());
     EXPECT_EQ(img.width, 16);
     EXPECT_EQ(img.height, 16);
@@ -91,6 +96,7 @@ TEST(RteCli, RejectsBadInput) {
     expectFails("rte " + kCornell + " --shader recursive", "--shader 'recursive'");
     expectFails("rte " + kCornell + " --accel kd", "--accel 'kd'");
     expectFails("rte " + kCornell + " --treelets yes", "--treelets 'yes'");
+    expectFails("rte " + kCornell + " --treelets on --treelet-queues warps", "--treelet-queues: \"warps\"");
     expectFails("rte smallvcm:1 --size 8x8", "triangles only");
     expectFails("rte " + kCornell + " --config /nonexistent/rte.json", "cannot open RTE config");
     fs::path bad = tempDir() / "bad.json", unknown = tempDir() / "unknown.json";
