@@ -125,6 +125,9 @@ class Tracer {
             if (!mask) return popNext();
         }
         if (axis == nd::kLeafAxis) return leaf(info, ref, mask);
+        // Host-side: the next visit is one of the two (adjacent) children; fetch them while this one is decided.
+        __builtin_prefetch(img_ + accel_.nodeAddress(ref));
+        __builtin_prefetch(img_ + accel_.nodeAddress(ref + 2) - 1);
         Entry child[2];
         uint8_t hitMask[2] = {0, 0};
         if (accel_.kind == RteAccelKind::BKd) {  // clip the inherited intervals by each child's slab
@@ -181,6 +184,7 @@ class Tracer {
             throw std::runtime_error("RTE leaf of " + std::to_string(count) + " triangles (at most 65535)");
         emit(Op::Leaf, ref, count, isInstance);
         if (isInstance) return enterInstance(ref, mask);
+        for (uint32_t k = 0; k < count; ++k) __builtin_prefetch(img_ + accel_.triAddress(ref + k) + 16);
         for (uint32_t k = 0; k < count; ++k) intersect(ref + k, mask);
         return popNext();
     }

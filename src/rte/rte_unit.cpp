@@ -215,7 +215,8 @@ class TraceWorker {
         thread_.join();
     }
     void submit(Packet* p) {
-        p->traceState.store(kQueued, std::memory_order_relaxed);
+        // Release: a worker that claims the packet from an older, stale ring entry sees its new rays.
+        p->traceState.store(kQueued, std::memory_order_release);
         const uint64_t t = tail_.load(std::memory_order_relaxed);
         if (t - head_.load(std::memory_order_acquire) == kCapacity) return;  // full: wait() traces it
         ring_[t & (kCapacity - 1)] = p;
