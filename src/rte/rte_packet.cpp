@@ -84,12 +84,16 @@ class Tracer {
     bool popNext() {
         while (!p_.stack.empty()) {
             emit(Op::Pop);
-            Entry e = p_.stack.back();
-            p_.stack.pop_back();
+            const Entry& e = p_.stack.back();
             uint32_t culled = 0;  // lanes (masked or not) whose closest hit is before the entry
             for (uint32_t i = 0; i < kRteRaysPerThread; ++i) culled |= uint32_t(e.lo[i] > p_.tmax[i]) << i;
-            e.mask &= uint8_t(~culled);
-            if (e.mask) return enter(e);
+            const uint8_t mask = uint8_t(e.mask & ~culled);
+            if (mask) {
+                p_.cur = e, p_.cur.mask = mask;
+                p_.stack.pop_back();
+                return enter(p_.cur);
+            }
+            p_.stack.pop_back();
         }
         emit(Op::End);
         return false;
@@ -108,7 +112,7 @@ class Tracer {
 
     // The node p.cur as the traversal unit sees it once fetched. False: the trace ends.
     bool visit() {
-        const Entry cur = p_.cur;
+        const Entry& cur = p_.cur;  // read only until the traversal moves on (enter, popNext)
         const bool bottom = cur.bottom;
         const uint32_t addr = accel_.nodeAddress(cur.node);
         const uint32_t info = rteLoadU32(img_, addr + nd::kInfoOff), ref = rteLoadU32(img_, addr + nd::kRefOff);

@@ -766,16 +766,16 @@ struct RteUnit::Impl {
             wakeUp(th);
             progressed = true;
         }
-        deliver();
-        prefetch();
+        if (!idleThreads.empty() || !ioBuffer.full()) {  // the IO unit has a thread to feed or room to read ahead
+            deliver();
+            prefetch();
+        }
         if (!travNow.empty()) {
             uint32_t th = travNow.front();
             travNow.pop();
             travPipe.pushBounded({now + cfg.traversalLatency, th});
             ++st.traversalSteps;
             progressed = true;
-        } else {
-            ++st.traversalIdleCycles;
         }
         if (!geomNow.empty()) {
             uint32_t th = geomNow.front();
@@ -785,8 +785,6 @@ struct RteUnit::Impl {
             ++t.issued, ++t.inFlight, ++st.geometryOps;
             if (t.issued < t.leafCount) fetchRecord(th, now + 1);  // the leaf's next triangle
             progressed = true;
-        } else {
-            ++st.geometryIdleCycles;
         }
         if (progressed) lastProgress = now;
         ++now;
@@ -795,7 +793,10 @@ struct RteUnit::Impl {
     }
     bool busy() const { return !input.empty() || activeThreads > 0 || parkedPackets > 0 || buffered > 0; }
     uint64_t nextEvent() const {
-        if (!travNow.empty() || !geomNow.empty() || canPrefetch()) return now;
+        if (!travNow.empty() || !geomNow.empty()) return now;
+        if ((!travPipe.empty() && travPipe.front().done == now) || (!geomPipe.empty() && geomPipe.front().done == now))
+            return now;
+        if (canPrefetch()) return now;
         uint64_t t = kNever;
         if (!idleThreads.empty() && !ioBuffer.empty()) t = std::min(t, ioBuffer.front().ready);
         if (!travPipe.empty()) t = std::min(t, travPipe.front().done);
@@ -817,7 +818,6 @@ struct RteUnit::Impl {
             if (t == kNever) throw RteDeadlock(describe("rays are pending but no component can act"));
             if (t - now > cfg.watchdogCycles) throw RteDeadlock(describe("the next event is beyond the watchdog"));
             if (t > now) {  // nothing can happen before t: skip, as ticking would
-                st.traversalIdleCycles += t - now, st.geometryIdleCycles += t - now;
                 lastProgress = t - 1;
                 now = t;
             }
@@ -845,7 +845,13 @@ uint64_t RteUnit::advance() { return impl_->advance(); }
 const std::vector<RteResult>& RteUnit::results() const { return impl_->results; }
 void RteUnit::clearResults() { impl_->results.clear(); }
 uint64_t RteUnit::cycle() const { return impl_->now; }
-const RteStats& RteUnit::stats() const { return impl_->st; }
+const RteStats& RteUnit::stats() const {
+    // Every cycle before `now` was ticked or skipped, and a pipeline takes at most one thread a
+    // cycle: the idle cycles are the others (counted here, not in every tick).
+    RteStats& st = impl_->st;
+    st.traversalIdleCycles = impl_->now - st.traversalSteps, st.geometryIdleCycles = impl_->now - st.geometryOps;
+    return st;
+}
 const RteConfig& RteUnit::config() const { return impl_->cfg; }
 
 void runRteWorkload(RteUnit& unit, RteWorkload& workload) {
