@@ -55,8 +55,16 @@ class Tracer {
     uint32_t maxDepth_;
     Packet& p_;
 
+    bool pushed_ = false;  // a push waits for the op it precedes
+    uint32_t popped_ = 0;  // and so do pops
     void emit(Op op, uint32_t a = 0, uint32_t b = 0, bool instance = false) {
-        p_.ops.push_back({op, instance, uint16_t(b), a});
+        TraceOp o{op, uint8_t(instance ? TraceOp::kInstance : 0), uint16_t(b), a};
+        if (op != Op::Leaf)
+            o.flags = uint8_t(pushed_ ? TraceOp::kPush : 0), o.b = uint16_t(popped_);
+        else if (pushed_ || popped_)  // a leaf's op follows the visit of its node, never a pop
+            throw std::logic_error("RTE tracer: stack operations before a leaf");
+        pushed_ = false, popped_ = 0;
+        p_.ops.push_back(o);
     }
     Vec3 vec(uint32_t addr) const {
         return {rteLoadF32(img_, addr), rteLoadF32(img_, addr + 4), rteLoadF32(img_, addr + 8)};
@@ -83,7 +91,7 @@ class Tracer {
     // Pops the next entry a ray still needs (entries beyond a ray's closest hit are culled).
     bool popNext() {
         while (!p_.stack.empty()) {
-            emit(Op::Pop);
+            ++popped_;
             const Entry& e = p_.stack.back();
             uint32_t culled = 0;  // lanes (masked or not) whose closest hit is before the entry
             for (uint32_t i = 0; i < kRteRaysPerThread; ++i) culled |= uint32_t(e.lo[i] > p_.tmax[i]) << i;
@@ -102,7 +110,7 @@ class Tracer {
         if (p_.stack.size() >= maxDepth_)
             throw std::runtime_error("RTE traversal stack overflow (maxStackDepth " + std::to_string(maxDepth_) +
                                      "): a two-level hierarchy deeper than the stack");
-        emit(Op::Push);
+        pushed_ = true;
         p_.stack.push_back(e);
     }
     // Near child first by the packet's majority direction along the split axis.

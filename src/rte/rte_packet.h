@@ -43,15 +43,18 @@ struct Entry {
 
 // What the timing model replays, in order. Node: fetch node `a`, one traversal step.
 // Leaf: `b` geometry operations on records a .. a + b - 1 (`instance`: one ray transformation).
-// Push / Pop: the traversal stack (spills are the timing model's). Park: packet queues only,
-// wait in treelet `a`'s queue. Cross: ray queues, the traversal stopped at Packet::cross.
-// End: the stack is empty.
-enum class Op : uint8_t { Node, Leaf, Push, Pop, Park, Cross, End };
+// Park: packet queues only, wait in treelet `a`'s queue. Cross: ray queues, the traversal
+// stopped at Packet::cross. End: the stack is empty. The traversal stack's pushes and pops
+// ride on the operation they precede (`push`, or `b` pops for all but Leaf; never both), so
+// the clock dispatches once per node: spills and their waits are the timing model's.
+enum class Op : uint8_t { Node, Leaf, Park, Cross, End };
 struct TraceOp {  // 8 bytes: the clock streams them, often from another core's cache
     Op op = Op::End;
-    bool instance = false;
-    uint16_t b = 0;  // a leaf's records (at most 65535; the tracer checks)
+    uint8_t flags = 0;  // kInstance (Leaf), kPush (the others)
+    uint16_t b = 0;     // Leaf: its records (at most 65535; the tracer checks); the others: pops before
     uint32_t a = 0;
+    static constexpr uint8_t kInstance = 1, kPush = 2;
+    uint32_t pops() const { return op == Op::Leaf ? 0u : b; }
 };
 static_assert(sizeof(TraceOp) == 8);
 

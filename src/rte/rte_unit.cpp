@@ -61,6 +61,7 @@ struct RayEntry {
 // on-chip memory sees it, the leaf the geometry unit works on, the queue it waits in.
 struct PacketTiming {
     const TraceOp* op = nullptr;  // next op of Packet::ops (null: the first, once traced)
+    uint32_t popsDone = 0;        // of the pops riding on it (a spilled entry interrupts them)
     uint32_t stackSize = 0, onChip = 0;
     uint32_t treelet = 0;
     uint32_t leafFirst = 0, leafCount = 0, issued = 0, inFlight = 0;
@@ -418,47 +419,44 @@ struct RteUnit::Impl {
         else
             waits.push(ready, now, seq++, th, WaitWheel::Geometry);
     }
-    // Runs the packet's ops up to the next one that takes a unit, memory or a queue.
+    // Runs the packet's next op: first the stack pushes and pops riding on it, then the op.
     void step(uint32_t th) {
         PacketTiming& t = thr[th];
-        for (;;) {
-            const TraceOp& op = *t.op;
-            __builtin_prefetch(&op + 16);  // host-side: the trace was written on the tracer's core
-            switch (op.op) {
-                case Op::Push:  // the bottom-most on-chip entry (or this one, without stack memory) goes to memory
-                    if (t.onChip < stackCap) {
-                        ++t.onChip;
-                    } else {
-                        memAccess(0, cfg.stackEntryBytes, true, Source::Stack, now);
-                        st.stackSpillBytes += cfg.stackEntryBytes;
-                    }
-                    ++t.stackSize, ++t.op;
-                    st.maxStackDepth = std::max<uint64_t>(st.maxStackDepth, t.stackSize);
-                    continue;
-                case Op::Pop:
-                    if (t.onChip == 0) {  // the top entry was spilled: read it back, then pop
-                        uint64_t ready = memAccess(0, cfg.stackEntryBytes, false, Source::Stack, now);
-                        st.stackSpillBytes += cfg.stackEntryBytes;
-                        waits.push(ready, now, seq++, th, WaitWheel::Stack);
-                        return;
-                    }
-                    --t.onChip, --t.stackSize, ++t.op;
-                    continue;
-                case Op::Node:
-                    ++t.op;
-                    return fetchNode(th, op.a);
-                case Op::Leaf:
-                    ++t.op;
-                    t.instanceOp = op.instance, t.leafFirst = op.a, t.leafCount = op.b, t.issued = t.inFlight = 0;
-                    return fetchRecord(th, now);
-                case Op::Park:
-                    ++t.op;
-                    return park(th, op.a);
-                case Op::Cross:
-                    return dissolve(th);
-                case Op::End:
-                    return finish(th);
+        const TraceOp& op = *t.op;
+        __builtin_prefetch(&op + 8);  // host-side: the trace was written on the tracer's core
+        if (op.flags & TraceOp::kPush && op.op != Op::Leaf) {
+            if (t.onChip < stackCap) {
+                ++t.onChip;
+            } else {  // the bottom-most on-chip entry (or this one, without stack memory) goes to memory
+                memAccess(0, cfg.stackEntryBytes, true, Source::Stack, now);
+                st.stackSpillBytes += cfg.stackEntryBytes;
             }
+            ++t.stackSize;
+            st.maxStackDepth = std::max<uint64_t>(st.maxStackDepth, t.stackSize);
+        }
+        for (const uint32_t pops = op.pops(); t.popsDone < pops; ++t.popsDone) {
+            if (t.onChip == 0) {  // the top entry was spilled: read it back (wakeUp), then pop
+                uint64_t ready = memAccess(0, cfg.stackEntryBytes, false, Source::Stack, now);
+                st.stackSpillBytes += cfg.stackEntryBytes;
+                waits.push(ready, now, seq++, th, WaitWheel::Stack);
+                return;
+            }
+            --t.onChip, --t.stackSize;
+        }
+        t.popsDone = 0, ++t.op;
+        switch (op.op) {
+            case Op::Node:
+                return fetchNode(th, op.a);
+            case Op::Leaf:
+                t.instanceOp = op.flags & TraceOp::kInstance, t.leafFirst = op.a, t.leafCount = op.b;
+                t.issued = t.inFlight = 0;
+                return fetchRecord(th, now);
+            case Op::Park:
+                return park(th, op.a);
+            case Op::Cross:
+                return dissolve(th);
+            case Op::End:
+                return finish(th);
         }
     }
     void release(uint32_t th) {
