@@ -41,7 +41,6 @@ class RteCache {
     uint32_t lineBytes() const { return lineBytes_; }
     // Tests: start the general form's LRU clock at `c`, to exercise its renumbering at the wrap.
     void startClockAt(uint32_t c) { clock_ = c; }
-    uint64_t lineOf(uint64_t addr) const { return addr >> lineShift_; }
 
     // Accesses the line holding `addr` at cycle `now`; returns the cycle its data is
     // available. `fill(lineAddress, now)` fetches a missing line from the level below
@@ -157,15 +156,6 @@ class RteCache {
     }
     // The first way with the smallest stamp.
     int leastRecent(const uint32_t* used) const {
-#if defined(__SSE4_1__)
-        if (ways_ == 4) {
-            const __m128i u = _mm_loadu_si128(reinterpret_cast<const __m128i*>(used));
-            __m128i m = _mm_min_epu32(u, _mm_shuffle_epi32(u, _MM_SHUFFLE(1, 0, 3, 2)));
-            m = _mm_min_epu32(m, _mm_shuffle_epi32(m, _MM_SHUFFLE(2, 3, 0, 1)));
-            const int eq = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(u, m)));
-            return __builtin_ctz(unsigned(eq));
-        }
-#endif
         uint32_t v = 0;
         for (uint32_t w = 1; w < ways_; ++w)
             if (used[w] < used[v]) v = w;

@@ -117,9 +117,12 @@ void loadRteConfig(const std::string& path, RteConfig& c) {
             readCache(value, c.vertexCache, path + ": vertexCache");
         else if (key == "l2Cache")
             readCache(value, c.l2Cache, path + ": l2Cache");
-        else if (key == "treeletQueues")
-            c.treeletQueues = parseRteTreeletQueues(value.is_string() ? value.get<std::string>() : value.dump(),
-                                                    path + ": key \"treeletQueues\"");
+        else if (key == "treeletQueues") {
+            if (!value.is_string())
+                throw std::invalid_argument(path + ": key \"treeletQueues\": expected \"rays\" or \"packets\", got " +
+                                            value.dump());
+            c.treeletQueues = parseRteTreeletQueues(value.get<std::string>(), path + ": key \"treeletQueues\"");
+        }
 // clang-format off
 #define RL_FIELD(f) else if (key == #f) read(j, #f, c.f, where);
         RL_FIELD(threads)

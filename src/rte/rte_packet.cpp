@@ -15,16 +15,6 @@
 
 namespace rl::rte_detail {
 
-Vec3 rteSafeInverse(const Vec3& d) {
-    Vec3 inv;
-    for (int a = 0; a < 3; ++a) {
-        float da = d[a];
-        if (fabsf(da) < 1e-20f) da = da < 0.f ? -1e-20f : 1e-20f;
-        inv[a] = 1.f / da;
-    }
-    return inv;
-}
-
 namespace {
 
 namespace nd = rte_node;
@@ -41,6 +31,7 @@ class Tracer {
 
     void run() {
         p_.ops.clear();
+        if (p_.fromInput) p_.cur = rootEntry(), p_.fromInput = false;
         if (!p_.cur.mask) return emit(Op::End);  // every ray missed the scene box
         emit(Op::Node, p_.cur.node);
         while (visit()) {
@@ -73,6 +64,19 @@ class Tracer {
         return rteSlabTest(vec(addr), vec(addr + 12), o, inv, lo, hi, tEntry);
     }
 
+    // A packet from the input queue starts at the root, each ray's interval clipped to the root's box.
+    Entry rootEntry() const {
+        Entry e;
+        e.node = 0;
+        for (uint32_t i = 0; i < p_.count; ++i) {
+            const Lane& l = p_.lane[i];
+            float lo = l.tmin, hi = l.tmax;
+            if (accel_.kind != RteAccelKind::NodeBvh) rteClipToRoot(img_, l.o, l.inv, lo, hi);
+            e.lo[i] = lo, e.hi[i] = hi;
+            if (lo <= hi) e.mask |= uint8_t(1u << i);
+        }
+        return e;
+    }
     // Continues at `e`, or stops at a treelet boundary (thesis 3.2.2). False: the trace ends.
     bool enter(const Entry& e) {
         p_.cur = e;
@@ -216,40 +220,22 @@ class Tracer {
             if (bottom) bottomHitToWorld(l.hit);
         }
     }
-    void instanceMatrix(uint32_t addr, float m[3][4]) const {
-        for (int r = 0; r < 3; ++r)
-            for (int c = 0; c < 4; ++c) m[r][c] = rteLoadF32(img_, addr + 16 * r + 4 * c);
-    }
     // World id and normal of a bottom-tree hit (as rte_traverse.cpp's instance()).
     void bottomHitToWorld(Hit& h) const {
         const uint32_t addr = accel_.instAddress(p_.instance);
-        float m[3][4];
-        instanceMatrix(addr, m);
         h.prim += rteLoadU32(img_, addr + 52);
-        const Vec3 n = h.ng;
-        const float det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
-                          m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
-                          m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
-        h.ng = Vec3(m[0][0] * n.x + m[1][0] * n.y + m[2][0] * n.z, m[0][1] * n.x + m[1][1] * n.y + m[2][1] * n.z,
-                    m[0][2] * n.x + m[1][2] * n.y + m[2][2] * n.z) *
-               (1.f / det);
+        h.ng = RteInstanceMatrix::load(img_, addr).normalToWorld(h.ng);
     }
     // The geometry unit's other operation: rays into the instance's object space (thesis line 2535).
     bool enterInstance(uint32_t instance, uint8_t mask) {
         const uint32_t addr = accel_.instAddress(instance);
-        float m[3][4];
-        instanceMatrix(addr, m);
-        auto apply = [&](const Vec3& v, float w) {
-            return Vec3(m[0][0] * v.x + m[0][1] * v.y + m[0][2] * v.z + m[0][3] * w,
-                        m[1][0] * v.x + m[1][1] * v.y + m[1][2] * v.z + m[1][3] * w,
-                        m[2][0] * v.x + m[2][1] * v.y + m[2][2] * v.z + m[2][3] * w);
-        };
+        const RteInstanceMatrix m = RteInstanceMatrix::load(img_, addr);
         Entry e;
         e.node = rteLoadU32(img_, addr + 48), e.mask = mask, e.bottom = 1;
         for (uint32_t i = 0; i < p_.count; ++i) {
             Lane& l = p_.lane[i];
             if (!(e.mask >> i & 1)) continue;
-            l.ob = apply(l.o, 1.f), l.db = apply(l.d, 0.f), l.invb = rteSafeInverse(l.db);
+            l.ob = m.apply(l.o, 1.f), l.db = m.apply(l.d, 0.f), l.invb = rteSafeInverse(l.db);
             for (int a = 0; a < 3; ++a) {
                 p_.org[1][a][i] = l.ob[a], p_.rinv[1][a][i] = l.invb[a];
                 p_.setDir(1, a, i, l.db[a]);

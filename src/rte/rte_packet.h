@@ -66,6 +66,7 @@ struct Packet {
     float tmax[kRteRaysPerThread] = {};
     uint32_t count = 0;
     Entry cur;                 // where the traversal starts, then where it is
+    bool fromInput = false;    // new rays: the tracer starts them at the root (cur is then its entry)
     Entry cross;               // Op::Cross: the entry in the other treelet
     std::vector<Entry> stack;  // bottom ... top
     uint32_t treelet = 0;      // the treelet the traversal is in
@@ -91,8 +92,6 @@ struct Packet {
         dirPos[level][axis] = uint8_t((dirPos[level][axis] & ~(1u << k)) | uint32_t(d >= 0.f) << k);
     }
 };
-
-Vec3 rteSafeInverse(const Vec3& d);
 
 // Runs `p`'s traversal from p.cur until its stack is empty or (ray queues) it crosses into
 // another treelet, filling p.ops. Treelets: null when off. Throws on a stack deeper than maxStackDepth.

@@ -25,14 +25,7 @@ struct Walker {
     uint32_t idBase = 0;  // added to record ids: an instance's first global id in a bottom tree
     bool bottom = false;  // inside a bottom tree: instance leaves are not followed (two levels)
 
-    void setRay(const Vec3& origin, const Vec3& dir) {
-        o = origin, d = dir;
-        for (int a = 0; a < 3; ++a) {
-            float da = dir[a];
-            if (fabsf(da) < 1e-20f) da = da < 0.f ? -1e-20f : 1e-20f;  // finite 1/d: no 0 * inf
-            inv[a] = 1.f / da;
-        }
-    }
+    void setRay(const Vec3& origin, const Vec3& dir) { o = origin, d = dir, inv = rteSafeInverse(dir); }
 
     uint32_t fetchNode(uint32_t index) const {
         uint32_t addr = nodeBase + index * nodeSize;
@@ -80,28 +73,15 @@ template <bool AnyHit>
 bool instance(const Walker& w, uint32_t index, float& tmax, Hit& hit) {
     uint32_t addr = w.instBase + index * kRteInstanceSize;
     if (w.trace) w.trace->push_back({addr, kRteInstanceSize, RteAccessKind::Instance});
-    float m[3][4];
-    for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 4; ++c) m[r][c] = rteLoadF32(w.img, addr + 16 * r + 4 * c);
-    auto apply = [&](const Vec3& v, float wc) {
-        return Vec3(m[0][0] * v.x + m[0][1] * v.y + m[0][2] * v.z + m[0][3] * wc,
-                    m[1][0] * v.x + m[1][1] * v.y + m[1][2] * v.z + m[1][3] * wc,
-                    m[2][0] * v.x + m[2][1] * v.y + m[2][2] * v.z + m[2][3] * wc);
-    };
+    const RteInstanceMatrix m = RteInstanceMatrix::load(w.img, addr);
     Walker b = w;
-    b.setRay(apply(w.o, 1.f), apply(w.d, 0.f));
+    b.setRay(m.apply(w.o, 1.f), m.apply(w.d, 0.f));
     b.idBase = rteLoadU32(w.img, addr + 52), b.bottom = true;
     Hit h = hit;
     float tm = tmax;
     bool found = walk<AnyHit>(b, Entry{rteLoadU32(w.img, addr + 48), w.tmin, tmax}, tm, h);
     if (!found || AnyHit) return found;
-    // World ng = cross(A e1, A e2) = det(A) A^-T (e1 x e2), with A^-1 = m: det(A) = 1 / det(m).
-    Vec3 n = h.ng;
-    float det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
-                m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
-    h.ng = Vec3(m[0][0] * n.x + m[1][0] * n.y + m[2][0] * n.z, m[0][1] * n.x + m[1][1] * n.y + m[2][1] * n.z,
-                m[0][2] * n.x + m[1][2] * n.y + m[2][2] * n.z) *
-           (1.f / det);
+    h.ng = m.normalToWorld(h.ng);
     hit = h, tmax = tm;
     return true;
 }
@@ -188,12 +168,7 @@ bool traverse(const uint8_t* img, size_t size, const Ray& ray, Hit& hit, std::ve
     Entry cur{0, ray.tmin, tmax};
     // B-KD and Child BVH nodes hold no box of their own: the root's comes from the header.
     if (w.kind != RteAccelKind::NodeBvh) {
-        Vec3 bmin = w.vec(hd::kRootMinOff), bmax = w.vec(hd::kRootMaxOff);
-        for (int a = 0; a < 3; ++a) {
-            float t0 = (bmin[a] - w.o[a]) * w.inv[a], t1 = (bmax[a] - w.o[a]) * w.inv[a];
-            if (t0 > t1) swapValues(t0, t1);
-            cur.lo = maxf(cur.lo, t0), cur.hi = minf(cur.hi, t1 * kWiden);
-        }
+        rteClipToRoot(w.img, w.o, w.inv, cur.lo, cur.hi);
         if (cur.lo > cur.hi) return false;
     }
     return walk<AnyHit>(w, cur, tmax, hit);

@@ -26,7 +26,7 @@
 #include "rte/rte_accel.h"
 #include "rte/rte_cache.h"
 #include "rte/rte_packet.h"    // the functional half: a packet's traversal, recorded
-#include "rte/rte_traverse.h"  // kRteWiden: the reference traversal's arithmetic
+#include "rte/rte_traverse.h"  // rteSafeInverse: the reference traversal's arithmetic
 
 namespace rl {
 
@@ -46,7 +46,6 @@ using rte_detail::Lane;
 using rte_detail::Op;
 using rte_detail::Packet;
 using rte_detail::TraceOp;
-constexpr float kWiden = kRteWiden;  // as rte_traverse.cpp: the same hits
 constexpr uint64_t kNever = ~uint64_t(0);
 using Source = RteMemoryRequest::Source;
 
@@ -369,7 +368,6 @@ struct RteUnit::Impl {
         rte_detail::tracePacket(accel, treelets ? accel.treeletOf.data() : nullptr, rayQueues, cfg.maxStackDepth, p);
     }
     Packet& packetOf(uint32_t th) { return *pool[uint32_t(threadPacket[th])]; }
-    PacketTiming& timingOf(uint32_t th) { return thr[th]; }
 
     // ---- memory hierarchy ----
     uint64_t memAccess(uint64_t addr, uint32_t bytes, bool write, Source src, uint64_t cycle) {
@@ -410,7 +408,7 @@ struct RteUnit::Impl {
             waits.push(ready, now, seq++, th, WaitWheel::Traversal);
     }
     void fetchRecord(uint32_t th, uint64_t notBefore) {
-        const PacketTiming& t = timingOf(th);
+        const PacketTiming& t = thr[th];
         uint32_t addr = t.instanceOp ? accel.instAddress(t.leafFirst) : accel.triAddress(t.leafFirst + t.issued);
         uint32_t bytes = t.instanceOp ? kRteInstanceSize : kRteTriSize;
         uint64_t ready = std::max(readL1<true>(vertexL1, st.vertexL1, addr, bytes), notBefore);
@@ -604,27 +602,6 @@ struct RteUnit::Impl {
     // ---- IO unit and the lazy treelet scheduler ----
     uint64_t queueRays(uint32_t t) const { return parkedRays[t] + (t == rootTreelet ? input.size() : 0); }
 
-    Entry rootEntry(const Packet& p) const {
-        Entry e;
-        e.node = 0;
-        const uint8_t* img = accel.bytes.data();
-        auto vec = [&](uint32_t o) { return Vec3(rteLoadF32(img, o), rteLoadF32(img, o + 4), rteLoadF32(img, o + 8)); };
-        Vec3 bmin = vec(hd::kRootMinOff), bmax = vec(hd::kRootMaxOff);
-        for (uint32_t i = 0; i < p.count; ++i) {
-            const Lane& l = p.lane[i];
-            float lo = l.tmin, hi = l.tmax;
-            if (accel.kind != RteAccelKind::NodeBvh) {  // B-KD and Child BVH nodes carry no box of their own
-                for (int a = 0; a < 3; ++a) {
-                    float t0 = (bmin[a] - l.o[a]) * l.inv[a], t1 = (bmax[a] - l.o[a]) * l.inv[a];
-                    if (t0 > t1) swapValues(t0, t1);
-                    lo = maxf(lo, t0), hi = minf(hi, t1 * kWiden);
-                }
-            }
-            e.lo[i] = lo, e.hi[i] = hi;
-            if (lo <= hi) e.mask |= uint8_t(1u << i);
-        }
-        return e;
-    }
     uint32_t newPacket() {
         if (freePackets.empty()) {
             pool.push_back(std::make_unique<Packet>());
@@ -682,12 +659,12 @@ struct RteUnit::Impl {
             while (p.count < kRteRaysPerThread && !input.empty()) {
                 const InputRay& r = input.front();
                 Lane l;
-                l.o = r.ray.origin, l.d = r.ray.dir, l.inv = rte_detail::rteSafeInverse(r.ray.dir);
+                l.o = r.ray.origin, l.d = r.ray.dir, l.inv = rteSafeInverse(r.ray.dir);
                 l.tmin = r.ray.tmin, l.tmax = r.ray.tmax, l.tag = r.tag, l.submit = r.submit;
                 p.setLane(p.count++, l);
                 input.pop();
             }
-            p.cur = rootEntry(p);
+            p.fromInput = true;  // the tracer clips the rays to the root's box
             ++st.packets;
             bytes = p.count * cfg.rayBytes;
             traceNow = true;
@@ -724,12 +701,12 @@ struct RteUnit::Impl {
         step(th);
     }
     void wakeUp(uint32_t th) {  // a spilled stack entry is back on chip
-        ++timingOf(th).onChip;
+        ++thr[th].onChip;
         step(th);
     }
     // The geometry unit's result: after a leaf's last triangle, or the ray transformation, the traversal goes on.
     void completeGeometry(uint32_t th) {
-        PacketTiming& t = timingOf(th);
+        PacketTiming& t = thr[th];
         --t.inFlight;
         if (t.instanceOp) {
             ++st.instanceTransforms;
@@ -778,7 +755,7 @@ struct RteUnit::Impl {
         if (!geomNow.empty()) {
             uint32_t th = geomNow.front();
             geomNow.pop();
-            PacketTiming& t = timingOf(th);
+            PacketTiming& t = thr[th];
             geomPipe.pushBounded({now + cfg.geometryLatency, th});
             ++t.issued, ++t.inFlight, ++st.geometryOps;
             if (t.issued < t.leafCount) fetchRecord(th, now + 1);  // the leaf's next triangle

@@ -105,6 +105,10 @@ std::string describe(const Ray& r, const Hit& e, const Hit& u, const char* name 
 
 }  // namespace
 
+bool rteSameHitT(const SceneView& scene, const Ray& r, uint32_t prim, float a, float b) {
+    return sameT(r, a, b, hitCosine(scene, r, prim));
+}
+
 RteValidation validateRteRays(const SceneView& scene, const EmbreeTracer& embree, const RteAccel& accel,
                               const std::vector<Ray>& rays, const std::vector<Hit>& hits) {
     RteValidation total;

@@ -44,6 +44,11 @@ constexpr float kRteValidationRelT = 1e-4f, kRteEdgeRounding = 1e-5f;
 // error is a few steps of the magnitudes it subtracts; 16 leaves room, as tests/accel's scale test does).
 constexpr float kRteValidationUlps = 16.f;
 
+// Whether two casters' t for `r` hitting triangle `prim` of `scene` agree within the validation's tolerance:
+// relative kRteValidationRelT of t plus kRteValidationUlps float steps of the origin's and hit point's
+// coordinates over |cos| of the ray-normal angle (at least 1e-3).
+bool rteSameHitT(const SceneView& scene, const Ray& r, uint32_t prim, float a, float b);
+
 // `accel`: the image the unit ran on (for the reference traversal).
 RteValidation validateRteRays(const SceneView& scene, const EmbreeTracer& embree, const RteAccel& accel,
                               const std::vector<Ray>& rays, const std::vector<Hit>& hits);

@@ -77,18 +77,6 @@ RteSimulationResult run(const std::string& instances, RteAccelKind kind, bool tr
     return simulateRte(instancedScene(), o);
 }
 
-// The validation's t tolerance (rte_validate.cpp): relative 1e-4 plus 16 float steps of the coordinates, over
-// |cos| of the angle between ray and normal (at least 1e-3).
-bool sameT(const SceneView& s, const Ray& r, uint32_t prim, float a, float b) {
-    const uint32_t* idx = s.indices + 3 * prim;
-    const Vec3 p0 = s.positions[idx[0]], n = cross(s.positions[idx[1]] - p0, s.positions[idx[2]] - p0);
-    const float cosine = maxf(fabsf(dot(n, r.dir)) / (length(n) * length(r.dir)), 1e-3f);
-    const float t = maxf(fabsf(a), fabsf(b));
-    const float magnitude = maxComponent(vabs(r.origin)) + t * maxComponent(vabs(r.dir));
-    return fabsf(a - b) <=
-           kRteValidationRelT * t + kRteValidationUlps * 0x1p-23f * magnitude / (length(r.dir) * cosine);
-}
-
 TEST(RteInstances, SceneMapsToInstancesWithTheFlattenedIds) {
     const Scene& s = instancedScene();
     ASSERT_EQ(s.numTriangles(), 4 * kBunnyTriangles + 2 + 2 + 12);
@@ -170,7 +158,8 @@ TEST_P(RteInstancesRun, TwoLevelMatchesEmbreeAndTheFlattenedRun) {
             rteIntersect(flatImage.bytes.data(), flatImage.bytes.size(), r, b);
         }
         const Hit& a = two.hits[i];
-        bool same = a.valid() == b.valid() && (!a.valid() || (a.prim == b.prim && sameT(view, r, a.prim, a.t, b.t)));
+        bool same =
+            a.valid() == b.valid() && (!a.valid() || (a.prim == b.prim && rteSameHitT(view, r, a.prim, a.t, b.t)));
         differ += !same;
         if (!same && differ <= 3)
             ADD_FAILURE() << "ray " << i << ": two-level " << a.prim << " t " << a.t << ", flattened " << b.prim

@@ -305,6 +305,13 @@ TEST(RteConfig, JsonFileOverridesDefaultsAndRejectsMistakes) {
     EXPECT_THROW(loadRteConfig(path, c), std::invalid_argument);
     write(R"({"threads": "many"})");
     EXPECT_THROW(loadRteConfig(path, c), std::invalid_argument);
+    write(R"({"treeletQueues": 3})");
+    EXPECT_THROW(loadRteConfig(path, c), std::invalid_argument);
+    write(R"({"treeletQueues": "warps"})");
+    EXPECT_THROW(loadRteConfig(path, c), std::invalid_argument);
+    write(R"({"treeletQueues": "packets"})");
+    loadRteConfig(path, c);
+    EXPECT_EQ(c.treeletQueues, RteTreeletQueues::Packets);
     write("{ not json");
     EXPECT_THROW(loadRteConfig(path, c), std::invalid_argument);
     EXPECT_THROW(loadRteConfig(path + ".missing", c), std::invalid_argument);
