@@ -310,8 +310,9 @@ TEST(RteConfig, JsonFileOverridesDefaultsAndRejectsMistakes) {
     write(R"({"treeletQueues": "warps"})");
     EXPECT_THROW(loadRteConfig(path, c), std::invalid_argument);
     write(R"({"treeletQueues": "packets"})");
-    loadRteConfig(path, c);
-    EXPECT_EQ(c.treeletQueues, RteTreeletQueues::Packets);
+    RteConfig fresh;  // the failed loads above left `c` partly overwritten
+    loadRteConfig(path, fresh);
+    EXPECT_EQ(fresh.treeletQueues, RteTreeletQueues::Packets);
     write("{ not json");
     EXPECT_THROW(loadRteConfig(path, c), std::invalid_argument);
     EXPECT_THROW(loadRteConfig(path + ".missing", c), std::invalid_argument);
