@@ -19,7 +19,8 @@ constexpr double kRmseSampleGrowth = 1.25;
 
 }  // namespace
 
-RenderResult renderProgressive(const Scene& scene, const RenderSettings& st, const ProgressCallback& progress) {
+RenderResult renderProgressive(const Scene& scene, const RenderSettings& st, const ProgressCallback& progress,
+                               const std::vector<LoopHook>& hooks) {
     validateSettings(st);
     const int width = scene.camera.width, height = scene.camera.height;
     if (st.reference && (st.reference->width != width || st.reference->height != height))
@@ -46,6 +47,18 @@ RenderResult renderProgressive(const Scene& scene, const RenderSettings& st, con
         return diffImages(film.resolve(), *st.reference).rmse;
     };
     double nextSample = kFirstRmseSample, rendering = 0.0;
+    std::vector<double> nextHook;  // rendering time of each hook's next call
+    for (const LoopHook& h : hooks) nextHook.push_back(h.periodSeconds > 0 ? h.periodSeconds : -1.0);
+    auto callHooks = [&](bool last) {
+        bool synced = false;
+        for (size_t i = 0; i < hooks.size(); ++i) {
+            const bool due = last || (nextHook[i] >= 0 && rendering >= nextHook[i]);
+            if (!due || !hooks[i].onFilm) continue;
+            if (!synced) integrator->syncFilm(film), synced = true;
+            hooks[i].onFilm(film, stats, last);
+            while (nextHook[i] >= 0 && nextHook[i] <= rendering) nextHook[i] += hooks[i].periodSeconds;
+        }
+    };
     for (uint32_t it = 0;; ++it) {
         if (targetPaths ? film.paths >= targetPaths : rendering >= st.timeLimit) break;
         if (st.stop && st.stop->load() && it > 0) {  // at least one iteration: an image to keep
@@ -62,8 +75,10 @@ RenderResult renderProgressive(const Scene& scene, const RenderSettings& st, con
             while (nextSample <= rendering) nextSample *= kRmseSampleGrowth;
         }
         if (progress) progress(stats, st);
+        callHooks(false);
     }
     integrator->syncFilm(film);
+    callHooks(true);
     result.image = film.resolve();
     if (st.reference && (stats.curve.empty() || stats.curve.back().iterations != stats.iterations))
         stats.curve.push_back({rendering, stats.iterations, diffImages(result.image, *st.reference).rmse});
