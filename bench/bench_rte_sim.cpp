@@ -41,9 +41,10 @@ int main(int argc, char** argv) {
     cam.width = cam.height = width;
     cam.setLookDirection(Vec3(-17, -11, 0), Vec3(27, 2, 0), Vec3(0, 1, 0), 70.f);
     std::vector<Ray> rays = rteAoRayStream(v, cam);
-    std::printf("%s, %dx%d, %zu rays, median of %d runs\n%-9s %-7s %-3s %-6s %9s %8s %12s %12s %8s %7s %8s %8s %7s\n",
-                scenePath.c_str(), width, width, rays.size(), repeats, "accel", "tl", "l2", "trace", "cycles",
-                "MRays/s", "Mrays/wall-s", "Mrays/cpu-s", "steps/r", "geom/r", "rayGB/s", "switches", "avg-q");
+    std::printf(
+        "%s, %dx%d, %zu rays, median of %d runs\n%-9s %-7s %-3s %-6s %9s %8s %12s %12s %8s %7s %8s %8s %7s %7s\n",
+        scenePath.c_str(), width, width, rays.size(), repeats, "accel", "tl", "l2", "trace", "cycles", "MRays/s",
+        "Mrays/wall-s", "Mrays/cpu-s", "steps/r", "geom/r", "rayGB/s", "switches", "avg-q", "ticks/r");
     // Treelets off, with the thesis's ray queues, and with packets parked whole (rte_config.h).
     const char* treeletModes[] = {"off", "rays", "packets"};
     for (RteAccelKind kind : {RteAccelKind::BKd, RteAccelKind::NodeBvh, RteAccelKind::ChildBvh})
@@ -78,12 +79,12 @@ int main(int argc, char** argv) {
                         return x[x.size() / 2];
                     };
                     double n = double(rays.size());
-                    std::printf("%-9s %-7s %-3s %-6s %9llu %8.1f %12.3f %12.3f %8.1f %7.1f %8.2f %8llu %7.1f\n",
+                    std::printf("%-9s %-7s %-3s %-6s %9llu %8.1f %12.3f %12.3f %8.1f %7.1f %8.2f %8llu %7.1f %7.1f\n",
                                 rteAccelName(kind), tl, l2 ? "on" : "off", traceThread ? "thread" : "inline",
                                 (unsigned long long)st.cycles, st.mraysPerSecond(c.clockGHz), median(wallRates),
                                 median(cpuRates), double(st.traversalSteps) / n, double(st.geometryOps) / n,
                                 st.gbps(st.rayBytes, c.clockGHz), (unsigned long long)st.queueSwitches,
-                                st.averageQueueSize());
+                                st.averageQueueSize(), double(st.cyclesTicked) / n);
                     std::fflush(stdout);
                 }
     return 0;

@@ -5,6 +5,8 @@
 // fetched, a Child BVH node its two children's boxes (thesis 3.3.3).
 #include "rte/rte_packet.h"
 
+#include <immintrin.h>
+
 #include <bit>
 #include <cmath>
 #include <stdexcept>
@@ -147,21 +149,21 @@ class Tracer {
         Entry child[2];
         uint8_t hitMask[2] = {0, 0};
         if (accel_.kind == RteAccelKind::BKd) {  // clip the inherited intervals by each child's slab
-            const float* o = p_.org[bottom][axis];
-            const float* inv = p_.rinv[bottom][axis];
+            // The four lanes at once: SSE's min and max are minf's and maxf's (a < b ? a : b, a > b ? a : b,
+            // NaN and signed zeros included), and sub and mul cannot contract, so every lane's result
+            // equals rte_traverse.cpp's scalar step bit for bit.
+            static_assert(kRteRaysPerThread == 4);
+            const __m128 o = _mm_loadu_ps(p_.org[bottom][axis]), inv = _mm_loadu_ps(p_.rinv[bottom][axis]);
+            const __m128 inLo = _mm_loadu_ps(cur.lo), inHi = _mm_min_ps(_mm_loadu_ps(cur.hi), _mm_loadu_ps(p_.tmax));
             for (int c = 0; c < 2; ++c) {
                 child[c].node = ref + uint32_t(c), child[c].bottom = cur.bottom;
-                const float smin = rteLoadF32(img_, pay + 8 * uint32_t(c)),
-                            smax = rteLoadF32(img_, pay + 8 * uint32_t(c) + 4);
-                uint32_t bits = 0;
-                for (uint32_t i = 0; i < kRteRaysPerThread; ++i) {
-                    float t0 = (smin - o[i]) * inv[i], t1 = (smax - o[i]) * inv[i];
-                    float lo = maxf(cur.lo[i], minf(t0, t1));
-                    float hi = minf(minf(cur.hi[i], p_.tmax[i]), maxf(t0, t1) * kRteWiden);
-                    child[c].lo[i] = lo, child[c].hi[i] = hi;
-                    bits |= uint32_t(lo <= hi) << i;
-                }
-                hitMask[c] = uint8_t(bits & mask);
+                const __m128 smin = _mm_set1_ps(rteLoadF32(img_, pay + 8 * uint32_t(c))),
+                             smax = _mm_set1_ps(rteLoadF32(img_, pay + 8 * uint32_t(c) + 4));
+                const __m128 t0 = _mm_mul_ps(_mm_sub_ps(smin, o), inv), t1 = _mm_mul_ps(_mm_sub_ps(smax, o), inv);
+                const __m128 lo = _mm_max_ps(inLo, _mm_min_ps(t0, t1));
+                const __m128 hi = _mm_min_ps(inHi, _mm_mul_ps(_mm_max_ps(t0, t1), _mm_set1_ps(kRteWiden)));
+                _mm_storeu_ps(child[c].lo, lo), _mm_storeu_ps(child[c].hi, hi);
+                hitMask[c] = uint8_t(uint32_t(_mm_movemask_ps(_mm_cmple_ps(lo, hi))) & mask);
             }
         } else {  // the BVHs, ray by ray
             for (int c = 0; c < 2; ++c) child[c].node = ref + uint32_t(c), child[c].bottom = cur.bottom;
