@@ -99,7 +99,8 @@ void checkCache(const RteCacheConfig& c, const char* name) {
 
 }  // namespace
 
-void loadRteConfig(const std::string& path, RteConfig& c) {
+void loadRteConfig(const std::string& path, RteConfig& config) {
+    RteConfig c = config;  // the caller's config changes only when the whole file is valid
     std::ifstream in(path);
     if (!in) throw std::invalid_argument("cannot open RTE config " + path);
     json j;
@@ -152,6 +153,7 @@ void loadRteConfig(const std::string& path, RteConfig& c) {
     } catch (const std::invalid_argument& e) {
         throw std::invalid_argument(path + ": " + e.what());
     }
+    config = c;
 }
 
 void validateRteConfig(const RteConfig& c) {

@@ -56,7 +56,8 @@ struct RteConfig {
     static constexpr uint32_t kRaysPerEntry = 4;
 };
 
-// Reads the fields present in a JSON object file over `config` (unknown keys are errors).
+// Reads the fields present in a JSON object file over `config` (unknown keys are errors); on any error
+// `config` is left as it was.
 void loadRteConfig(const std::string& path, RteConfig& config);
 // Checks ranges (powers of two for cache geometry, non-zero latencies, ...); throws std::invalid_argument.
 void validateRteConfig(const RteConfig& config);

@@ -301,8 +301,9 @@ TEST(RteConfig, JsonFileOverridesDefaultsAndRejectsMistakes) {
     EXPECT_EQ(c.traversalLatency, 14u);
     write(R"({"memoryLatncy": 300})");
     EXPECT_THROW(loadRteConfig(path, c), std::invalid_argument);
-    write(R"({"nodeCache": {"sizeBytes": 3000}})");
+    write(R"({"memoryLatency": 77, "nodeCache": {"sizeBytes": 3000}})");
     EXPECT_THROW(loadRteConfig(path, c), std::invalid_argument);
+    EXPECT_EQ(c.memoryLatency, 300u);  // a refused file changes nothing, not even its valid keys
     write(R"({"threads": "many"})");
     EXPECT_THROW(loadRteConfig(path, c), std::invalid_argument);
     write(R"({"treeletQueues": 3})");
@@ -310,9 +311,9 @@ TEST(RteConfig, JsonFileOverridesDefaultsAndRejectsMistakes) {
     write(R"({"treeletQueues": "warps"})");
     EXPECT_THROW(loadRteConfig(path, c), std::invalid_argument);
     write(R"({"treeletQueues": "packets"})");
-    RteConfig fresh;  // the failed loads above left `c` partly overwritten
-    loadRteConfig(path, fresh);
-    EXPECT_EQ(fresh.treeletQueues, RteTreeletQueues::Packets);
+    loadRteConfig(path, c);
+    EXPECT_EQ(c.treeletQueues, RteTreeletQueues::Packets);
+    EXPECT_EQ(c.memoryLatency, 300u);
     write("{ not json");
     EXPECT_THROW(loadRteConfig(path, c), std::invalid_argument);
     EXPECT_THROW(loadRteConfig(path + ".missing", c), std::invalid_argument);
