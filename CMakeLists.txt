@@ -64,6 +64,9 @@ find_package(PNG REQUIRED)
 find_library(TINYOBJLOADER_LIB tinyobjloader REQUIRED)
 find_library(STB_LIB stb REQUIRED)
 find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
+# glTF (src/scene/gltf_*): Debian's libtinygltf-dev, used header-only (its implementation compiled once, in
+# gltf_tinygltf.cpp, over nlohmann-json and raylab's own image decoding) rather than its libtinygltf.so.
+find_path(TINYGLTF_INCLUDE_DIR tiny_gltf.h REQUIRED)
 
 # One static library per subsystem; each folder's sources (with its subfolders) are its own.
 function(raylab_subsystem name)
@@ -99,6 +102,8 @@ raylab_subsystem(raylab_vpl ${VPL_SOURCES})
 target_link_libraries(raylab_core PUBLIC TBB::tbb OpenEXR::OpenEXR PNG::PNG ${STB_LIB})
 target_include_directories(raylab_core SYSTEM PUBLIC $<BUILD_INTERFACE:${STB_INCLUDE_DIR}>)
 target_link_libraries(raylab_scene PUBLIC raylab_core pugixml::pugixml ${TINYOBJLOADER_LIB})
+target_link_libraries(raylab_scene PRIVATE nlohmann_json::nlohmann_json)
+target_include_directories(raylab_scene SYSTEM PRIVATE ${TINYGLTF_INCLUDE_DIR})
 target_link_libraries(raylab_accel PUBLIC raylab_scene)
 if(RAYLAB_EMBREE)
   target_link_libraries(raylab_accel PUBLIC embree)
@@ -142,12 +147,37 @@ target_include_directories(raylab_engine PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE
   $<INSTALL_INTERFACE:include>)
 target_compile_definitions(raylab_engine PRIVATE RAYLAB_VERSION="${PROJECT_VERSION}")
 set_target_properties(raylab_engine PROPERTIES EXPORT_NAME raylab)
+# Distributed rendering under mpirun (docs/distributed.md): Open MPI when found. Without it, or with
+# RAYLAB_MPI=OFF, a render is always one process.
+option(RAYLAB_MPI "Distributed rendering on MPI (mpirun) when an MPI library is found" ON)
+set(RAYLAB_HAVE_MPI OFF)
+if(RAYLAB_MPI)
+  find_package(MPI COMPONENTS CXX)
+  if(MPI_CXX_FOUND)
+    set(RAYLAB_HAVE_MPI ON)
+    target_link_libraries(raylab_engine PRIVATE MPI::MPI_CXX)
+  else()
+    message(STATUS "raylab: no MPI found, distributed rendering not built")
+  endif()
+endif()
+target_compile_definitions(raylab_engine PRIVATE RAYLAB_HAVE_MPI=$<BOOL:${RAYLAB_HAVE_MPI}>)
+
+# The render command's live preview (src/tools/preview: tev client, web page), a library of its own so that
+# test_tools links it too. Debian's cpp-httplib is a compiled library (libcpp-httplib.so): its pkg-config flags
+# name the features it was built with, on which the layout of its header's classes depends.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+raylab_sources(RAYLAB_PREVIEW_SOURCES tools/preview)
+raylab_subsystem(raylab_preview ${RAYLAB_PREVIEW_SOURCES})
+target_link_libraries(raylab_preview PUBLIC raylab_engine CLI11::CLI11 PkgConfig::HTTPLIB
+  PRIVATE nlohmann_json::nlohmann_json)
 
 file(GLOB RAYLAB_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/tools/*.cpp)
 if(RAYLAB_TOOL_SOURCES)
   add_executable(raylab ${RAYLAB_TOOL_SOURCES})
   target_compile_options(raylab PRIVATE ${RAYLAB_WARNINGS} ${RAYLAB_ARCH_FLAGS})
-  target_link_libraries(raylab PRIVATE raylab_engine raylab_rte CLI11::CLI11 nlohmann_json::nlohmann_json)
+  target_link_libraries(raylab PRIVATE raylab_engine raylab_rte raylab_preview CLI11::CLI11
+    nlohmann_json::nlohmann_json)
 endif()
 
 # Installation: the static libraries, every subsystem header (include/raylab/<subsystem>/...), the public
@@ -170,6 +200,9 @@ install(FILES ${CMAKE_BINARY_DIR}/raylabConfig.cmake ${CMAKE_BINARY_DIR}/raylabC
 if(RAYLAB_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# The Python module (python/, docs/python.md; RAYLAB_PYTHON). Before tests/: it picks the Python3 interpreter.
+add_subdirectory(python)
 
 if(RAYLAB_TESTS)
   enable_testing()

@@ -39,6 +39,13 @@ endif()
 if(TARGET test_tools AND TARGET raylab)
   add_dependencies(test_tools raylab)
 endif()
+# tests/tools/test_mpi.cpp runs `mpirun` (docs/distributed.md); without MPI its tests are skipped.
+if(TARGET test_tools AND RAYLAB_HAVE_MPI)
+  target_compile_definitions(test_tools PRIVATE RAYLAB_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()
+if(TARGET test_tools AND TARGET raylab_preview)
+  target_link_libraries(test_tools PRIVATE raylab_preview)  # tests/tools/test_preview*.cpp
+endif()
 
 # The example program under examples/ built against the installed package (find_package(raylab)).
 add_test(NAME Example.BuildsAgainstInstalledPackage

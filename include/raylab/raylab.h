@@ -22,7 +22,7 @@
 
 namespace raylab {
 
-// Scenes: OBJ+MTL, PLY, a Mitsuba 3 XML subset, built-ins (smallvcm:0..3, furnace:A).
+// Scenes: OBJ+MTL, PLY, a Mitsuba 3 XML subset, a pbrt-v4 subset, glTF 2.0, built-ins (smallvcm:0..3, furnace:A).
 using rl::LoadOptions;
 using rl::Scene;
 using rl::SceneError;

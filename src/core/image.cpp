@@ -6,6 +6,7 @@
 
 #include "core/atomic_file.h"
 #include "core/image_guards.h"
+#include "core/image_png.h"
 
 // STB_INCLUDE_DIR reaches only raylab_core's dependents (SYSTEM INTERFACE);
 // Debian also has the headers under <stb/>.
@@ -383,28 +384,27 @@ Image loadHdr(const std::string& path) {
 
 // ---------------------------------------------------------------- PNG / JPEG
 
-Image loadStb(const std::string& path) {
-    const std::vector<unsigned char> bytes = readWholeFile(path);
-    if (bytes.empty()) loadFail(path, "empty file");
-    if (bytes.size() > size_t(std::numeric_limits<int>::max())) loadFail(path, "file too large");
-    // stb guesses the format from the content (TGA has no signature); only the extension's format is decoded.
-    const bool png = lowerExtension(path) == ".png";
-    if (const std::string kind = imageKindByContent(bytes.data(), bytes.size()); kind != (png ? "PNG" : "JPEG"))
-        loadFail(path, std::string("not a ") + (png ? "PNG" : "JPEG") + " file" +
-                           (kind.empty() ? std::string(" (unknown content)") : " (its content is " + kind + ")"));
-    if (const std::string problem =
-            png ? pngProblem(bytes.data(), bytes.size()) : jpegProblem(bytes.data(), bytes.size());
+// PNG or JPEG bytes (by content) as linear RGB; `name` is the file (or the embedded image) errors name.
+Image decodeStb(const unsigned char* bytes, size_t size, const std::string& name) {
+    if (size == 0) loadFail(name, "empty file");
+    if (size > size_t(std::numeric_limits<int>::max())) loadFail(name, "file too large");
+    const std::string kind = imageKindByContent(bytes, size);
+    if (kind != "PNG" && kind != "JPEG")
+        loadFail(name, "not a PNG or JPEG image" + (kind.empty() ? std::string() : " (its content is " + kind + ")"));
+    if (const std::string problem = kind == "PNG" ? pngProblem(bytes, size) : jpegProblem(bytes, size);
         !problem.empty())
-        loadFail(path, problem);
-    const int len = int(bytes.size());
+        loadFail(name, problem);
+    const int len = int(size);
     int w = 0, h = 0, comp = 0;
+    if (!stbi_info_from_memory(bytes, len, &w, &h, &comp)) loadFail(name, "corrupt or unsupported file");
+    if (const std::string problem = loadedSizeProblem(w, h); !problem.empty()) loadFail(name, problem);
     // 16-bit PNGs keep their precision; everything else is 8-bit.
-    const bool wide = stbi_is_16_bit_from_memory(bytes.data(), len);
-    void* data = wide ? (void*)stbi_load_16_from_memory(bytes.data(), len, &w, &h, &comp, 3)
-                      : (void*)stbi_load_from_memory(bytes.data(), len, &w, &h, &comp, 3);
+    const bool wide = stbi_is_16_bit_from_memory(bytes, len);
+    void* data = wide ? (void*)stbi_load_16_from_memory(bytes, len, &w, &h, &comp, 3)
+                      : (void*)stbi_load_from_memory(bytes, len, &w, &h, &comp, 3);
     if (!data) {
         const char* why = stbi_failure_reason();
-        loadFail(path, std::string("corrupt or unsupported file (") + (why ? why : "unknown error") + ")");
+        loadFail(name, std::string("corrupt or unsupported file (") + (why ? why : "unknown error") + ")");
     }
     Image image(w, h);
     const size_t n = image.rgb.size();
@@ -421,6 +421,25 @@ Image loadStb(const std::string& path) {
     return image;
 }
 
+Image loadStb(const std::string& path) {
+    const std::vector<unsigned char> bytes = readWholeFile(path);
+    // stb guesses the format from the content (TGA has no signature); only the extension's format is decoded.
+    const bool png = lowerExtension(path) == ".png";
+    if (const std::string kind = imageKindByContent(bytes.data(), bytes.size());
+        !bytes.empty() && kind != (png ? "PNG" : "JPEG"))
+        loadFail(path, std::string("not a ") + (png ? "PNG" : "JPEG") + " file" +
+                           (kind.empty() ? std::string(" (unknown content)") : " (its content is " + kind + ")"));
+    return decodeStb(bytes.data(), bytes.size(), path);
+}
+
+}  // namespace
+
+// Declared in core/image_png.h (images embedded in scene files).
+Image decodeImageBytes(const unsigned char* bytes, size_t size, const std::string& name) {
+    return decodeStb(bytes, size, name);
+}
+
+// Declared in core/image_png.h (the live preview serves it without a file).
 std::vector<unsigned char> encodePng(const Image& image, float exposureStops) {
     const double gain = std::exp2(double(exposureStops));
     std::vector<unsigned char> pixels(image.rgb.size());
@@ -440,8 +459,6 @@ std::vector<unsigned char> encodePng(const Image& image, float exposureStops) {
 }
 
 // ---------------------------------------------------------------- writing
-
-}  // namespace
 
 Image loadImage(const std::string& path) {
     const std::string ext = lowerExtension(path);

@@ -126,4 +126,18 @@ RL_HD inline Mat4 operator*(const Mat4& a, const Mat4& b) {
     return r;
 }
 
+// Rotation by `degrees` about `axis` (any length but zero), counter-clockwise looking down the axis
+// (right-handed; Rodrigues' formula): the scene files' rotate / Rotate.
+inline Mat4 axisRotation(const Vec3& axis, float degrees) {
+    const Vec3 a = normalize(axis);
+    const float s = sinf(degrees * kPi / 180.f), c = cosf(degrees * kPi / 180.f);
+    Mat4 m;
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) m.m[i][j] = a[i] * a[j] * (1.f - c) + (i == j ? c : 0.f);
+    m.m[0][1] -= a.z * s, m.m[0][2] += a.y * s;
+    m.m[1][0] += a.z * s, m.m[1][2] -= a.x * s;
+    m.m[2][0] -= a.y * s, m.m[2][1] += a.x * s;
+    return m;
+}
+
 }  // namespace rl

@@ -144,6 +144,10 @@ class GpuMappingBackend {
     void resetFilm() {
         if (!film_.empty()) film_.zero();
     }
+    // The device film becomes film's sum (a resumed checkpoint, a distributed rank's frame).
+    void loadFilm(const Film& film) {
+        if (!film_.empty()) film_.upload(film.sum.data(), film.sum.size());
+    }
     // Brings the host film up to date: the PT film is on the device.
     void syncFilm(Film& film) const {
         if (film_.empty()) return;

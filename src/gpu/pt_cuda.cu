@@ -81,6 +81,7 @@ class PtCuda : public Integrator {
         stats.droppedSamples = c.dropped;
     }
     void syncFilm(Film& film) override { film_.download(film.sum.data(), film.sum.size()); }
+    void loadFilm(const Film& film) override { film_.upload(film.sum.data(), film.sum.size()); }
 
  private:
     BvhTracer tracer_;

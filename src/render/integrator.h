@@ -21,6 +21,9 @@ struct Film {
     int width = 0, height = 0;
     std::vector<double> sum;  // RGB
     uint64_t paths = 0;
+    // The integrator's carried state (Integrator::carriedState) as of `paths`, filled by the driver before a
+    // LoopHook sees the film, so that a checkpoint holds it.
+    std::vector<uint64_t> state;
 
     Film() = default;
     Film(int w, int h) : width(w), height(h), sum(size_t(w) * size_t(h) * 3, 0.0) {}
@@ -49,6 +52,19 @@ class Integrator {
     virtual void syncFilm(Film&) {}
     // The statistics known once the run is over (SIMT counters, memory).
     virtual void finish(RenderStats&) {}
+    // Makes film (sum and paths) the one the next iteration adds to, where the sum is kept elsewhere (a GPU
+    // integrator's device film): a resumed checkpoint, or a distributed rank's per-iteration frame.
+    virtual void loadFilm(const Film&) {}
+    // Paths that one iteration adds (a PT mapping's frame: --paths-per-frame; the last may be cut short).
+    virtual uint64_t pathsPerIteration(uint64_t pixels) const { return pixels; }
+    // What an iteration's image depends on besides the seed, its index and film.paths: state that one
+    // iteration leaves for the next (lvc-bpt's and vcm's light vertex cache capacity, grown after an
+    // overflow). Checkpoints save it so that a resumed render continues exactly; empty for most integrators.
+    virtual std::vector<uint64_t> carriedState() const { return {}; }
+    // Restores carriedState(); throws std::invalid_argument when it is not one this integrator wrote.
+    virtual void restoreState(const std::vector<uint64_t>& state) {
+        if (!state.empty()) throw std::invalid_argument("this integrator carries no state across iterations");
+    }
 };
 
 // The catalog's factory (render/driver/integrator_factory.cpp): the integrator of algorithmOf(settings),

@@ -16,18 +16,6 @@ Mat4 fromColumns(Vec3 x, Vec3 y, Vec3 z, Vec3 t) {
     return m;
 }
 
-Mat4 rotation(Vec3 axis, float degrees) {
-    Vec3 a = normalize(axis);
-    float s = sinf(degrees * kPi / 180.f), c = cosf(degrees * kPi / 180.f);
-    Mat4 m;
-    for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) m.m[i][j] = a[i] * a[j] * (1.f - c) + (i == j ? c : 0.f);
-    m.m[0][1] -= a.z * s, m.m[0][2] += a.y * s;
-    m.m[1][0] += a.z * s, m.m[1][2] -= a.x * s;
-    m.m[2][0] -= a.y * s, m.m[2][1] += a.x * s;
-    return m;
-}
-
 }  // namespace
 
 Mat4 Document::getTransform(Node n, const char* name) const {
@@ -70,7 +58,7 @@ Mat4 Document::transformOp(Node op) const {
     } else if (tag == "rotate") {
         Vec3 axis = axes(0.f);
         if (!(lengthSquared(axis) > 0.f)) fail(op, "rotation axis is zero");
-        m = rotation(axis, parseNumber(op, op.attribute("angle").value(), "'angle'"));
+        m = axisRotation(axis, parseNumber(op, op.attribute("angle").value(), "'angle'"));
     } else if (tag == "matrix") {
         std::vector<float> v = parseList(op, op.attribute("value").value(), "matrix");
         if (v.size() == 16) {

@@ -3,8 +3,10 @@
 #include <filesystem>
 
 #include "scene/builtin_scenes.h"
+#include "scene/gltf_loader.h"
 #include "scene/mitsuba_loader.h"
 #include "scene/obj_loader.h"
+#include "scene/pbrt_loader.h"
 #include "scene/ply_reader.h"
 
 namespace rl {
@@ -106,8 +108,13 @@ Scene loadScene(const std::string& spec, const LoadOptions& options) {
             loadPlyScene(spec, scene);
         else if (ext == ".xml")
             loadMitsuba(spec, scene, options.defines);
+        else if (ext == ".gltf" || ext == ".glb")
+            loadGltf(spec, scene);
+        else if (ext == ".pbrt")
+            loadPbrt(spec, scene);
         else
-            throw SceneError(spec + ": unknown scene format '" + ext + "' (expected .obj, .ply or .xml)");
+            throw SceneError(spec + ": unknown scene format '" + ext +
+                             "' (expected .obj, .ply, .xml, .gltf, .glb or .pbrt)");
         if (scene.name.empty()) scene.name = fs::path(spec).stem().string();
     }
     if (!scene.hasCamera) {

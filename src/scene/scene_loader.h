@@ -1,4 +1,4 @@
-// One entry point for every scene source: built-in names, .obj, .ply, .xml.
+// One entry point for every scene source: built-in names, .obj, .ply, .xml (Mitsuba 3), .pbrt, .gltf / .glb.
 #pragma once
 
 #include <functional>

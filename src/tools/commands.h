@@ -9,6 +9,7 @@
 #include "accel/accel_kind.h"
 #include "core/vec.h"
 #include "render/catalog.h"
+#include "tools/preview/preview_options.h"
 #include "vpl/vpl_params.h"
 
 namespace rl {
@@ -62,6 +63,9 @@ struct RenderOptions {
     std::string png;
     float exposure = 0.f;
     std::string reference, log, stats;
+    // Checkpoints (docs/render.md) and the MPI job's lost-rank timeout (docs/distributed.md).
+    std::string checkpoint, resume;
+    double checkpointEvery = 0.0, rankTimeout = 60.0;
     bool quiet = false;
     // Bidirectional and photon-mapping algorithms.
     float radius = 0.003f, alpha = 0.75f;
@@ -72,6 +76,7 @@ struct RenderOptions {
     uint64_t pathsPerFrame = 0;
     uint32_t poolSize = 0;
     VplOptions vpl;
+    PreviewOptions preview;  // --display, --preview (docs/preview.md)
 };
 
 // --threads, --repeats (the median is reported) and --json, which the benchmarks share (bench_command.cpp).

@@ -13,11 +13,15 @@
 
 #include "core/atomic_file.h"
 #include "core/image.h"
+#include "render/driver/checkpoint.h"
+#include "render/driver/distributed.h"
 #include "render/driver/driver.h"
 #include "render/mapping/mapping_json.h"
 #include "scene/scene.h"
 #include "tools/cli_checks.h"
 #include "tools/commands.h"
+#include "tools/preview/live_preview.h"
+#include "tools/render_args.h"
 #include "tools/vpl_stats_json.h"
 
 namespace rl {
@@ -49,8 +53,11 @@ void writeCurve(const std::string& path, const RenderStats& s) {
     writeFileAtomically(path, f.str());
 }
 
-void writeStats(const std::string& path, const RenderOptions& o, const RenderSettings& st, const Scene& scene,
-                const RenderStats& s, const PathTracerParams& params) {
+}  // namespace
+
+nlohmann::json renderStatsJson(const RenderOptions& o, const RenderSettings& st, const Scene& scene,
+                               const RenderStats& s) {
+    const PathTracerParams params = pathTracerParams(scene, st);
     nlohmann::json j;
     j["algo"] = nameOf(algorithmOf(st));
     j["accel"] = st.device == Device::Cuda ? "bvh" : nameOf(st.accel);  // the CUDA back end has raylab's BVH only
@@ -62,6 +69,13 @@ void writeStats(const std::string& path, const RenderOptions& o, const RenderSet
     j["height"] = scene.camera.height;
     j["iterations"] = s.iterations;
     j["interrupted"] = s.interrupted;  // ended by SIGINT / SIGTERM before its --spp or --time
+    if (distributedJob().size > 1) {   // where rank 0's time went (docs/distributed.md)
+        const DistributedTimes& t = distributedTimes();
+        j["ranks"] = t.ranks;
+        j["rank0_render_seconds"] = t.render;
+        j["rank0_gather_seconds"] = t.gather;
+        j["rank0_wait_seconds"] = t.wait;
+    }
     j["seconds"] = s.seconds;
     j["closest_hit_rays"] = s.rays;
     j["shadow_rays"] = s.shadowRays;
@@ -101,11 +115,10 @@ void writeStats(const std::string& path, const RenderOptions& o, const RenderSet
             curve.push_back({{"seconds", c.seconds}, {"iterations", c.iterations}, {"rmse", c.rmse}});
         j["rmse_curve"] = curve;
     }
-    writeFileAtomically(path, j.dump(2) + "\n");
+    return j;
 }
 
-// The settings of these options, every name parsed by the catalog (an error names the option).
-RenderSettings settingsOf(const RenderOptions& o) {
+RenderSettings renderSettingsOf(const RenderOptions& o) {
     if (o.spp && o.seconds > 0) throw std::invalid_argument("give either --spp or --time, not both");
     if (!(o.seconds >= 0) || !std::isfinite(o.seconds)) throw std::invalid_argument("--time must be >= 0 seconds");
     if (!o.log.empty() && o.reference.empty()) throw std::invalid_argument("--log needs --reference");
@@ -134,6 +147,8 @@ RenderSettings settingsOf(const RenderOptions& o) {
     return st;
 }
 
+namespace {
+
 // The catalog's algorithms with a property, as "a, b and c".
 template <class Pred>
 std::string algorithmsWhere(Pred pred) {
@@ -145,7 +160,8 @@ std::string algorithmsWhere(Pred pred) {
     return out;
 }
 
-// Options that do not apply to the chosen algorithm are refused, not silently ignored.
+}  // namespace
+
 void refuseInapplicable(const CLI::App* cmd, const RenderSettings& st) {
     const Algorithm a = algorithmOf(st);
     if (!info(a).merges)
@@ -162,6 +178,8 @@ void refuseInapplicable(const CLI::App* cmd, const RenderSettings& st) {
                                             ", not to --algo " + nameOf(a));
 }
 
+namespace {
+
 // SIGINT / SIGTERM end the render after the current iteration, and what was rendered is written; a second
 // signal ends the process at once (the default action, restored by the first).
 std::atomic<bool> gStopRequested{false};
@@ -172,13 +190,17 @@ extern "C" void requestStop(int sig) {
 }
 
 void runRender(const CLI::App* cmd, const RenderOptions& o) {
-    RenderSettings st = settingsOf(o);  // before loading the scene
+    RenderSettings st = renderSettingsOf(o);  // before loading the scene
     refuseInapplicable(cmd, st);
+    if (o.checkpoint.empty() && cmd->count("--checkpoint-every"))
+        throw std::invalid_argument("--checkpoint-every needs --checkpoint FILE");
+    const bool root = isRootRank();  // under mpirun rank 0 writes the job's files (docs/distributed.md)
     const std::string png = o.png.empty() ? replaceExtension(o.output, ".png") : o.png;
     checkWritable(o.output, "--output");
     checkWritable(png, "--png");
     checkWritable(o.log, "--log");
     checkWritable(o.stats, "--stats");
+    if (root) checkWritable(o.checkpoint, "--checkpoint");
     Scene scene;
     loadSceneForCommand(o.scene, scene);
     Image reference;
@@ -190,19 +212,35 @@ void runRender(const CLI::App* cmd, const RenderOptions& o) {
                                         std::to_string(scene.camera.width) + "x" + std::to_string(scene.camera.height));
         st.reference = &reference;
     }
-    bool tty = isatty(2) && !o.quiet;
+    bool tty = (isatty(2) || distributedJob().size > 1) && !o.quiet && root;
+    // Under mpirun rank 0 alone shows the job's gathered film (the others would contend for the port).
+    LivePreview preview(root ? o.preview : PreviewOptions{}, {o.scene.spec + ", " + nameOf(algorithmOf(st)),
+                                                              scene.camera.width, scene.camera.height, o.exposure});
     st.stop = &gStopRequested;
     std::signal(SIGINT, requestStop);
     std::signal(SIGTERM, requestStop);
-    RenderResult r = renderProgressive(scene, st, tty ? ProgressCallback(printProgress) : ProgressCallback());
+    std::vector<LoopHook> hooks = preview.hooks();
+    const CheckpointIdentity identity = checkpointIdentity(scene, st);
+    LoopOptions loop;
+    loop.rankTimeoutSeconds = o.rankTimeout;
+    Checkpoint resumed;
+    if (!o.resume.empty()) {  // --spp / --time then count the checkpoint's iterations / seconds in
+        resumed = readCheckpoint(o.resume);
+        checkSameRender(o.resume, resumed.identity, identity);
+        loop.start = &resumed.start;
+    }
+    if (root && !o.checkpoint.empty()) hooks.push_back(checkpointHook(o.checkpoint, o.checkpointEvery, identity));
+    RenderResult r =
+        renderProgressive(scene, st, tty ? ProgressCallback(printProgress) : ProgressCallback(), hooks, loop);
     std::signal(SIGINT, SIG_DFL);
     std::signal(SIGTERM, SIG_DFL);
+    if (!root) return;
     if (tty) std::fprintf(stderr, "\n");
 
     saveImage(r.image, o.output);
     if (png != o.output) saveImage(r.image, png, o.exposure);
     if (!o.log.empty()) writeCurve(o.log, r.stats);
-    if (!o.stats.empty()) writeStats(o.stats, o, st, scene, r.stats, pathTracerParams(scene, st));
+    if (!o.stats.empty()) writeFileAtomically(o.stats, renderStatsJson(o, st, scene, r.stats).dump(2) + "\n");
     const RenderStats& s = r.stats;
     std::printf("%s: %s%s%s %dx%d on %s, %u %s in %.2f s, %.2f Mrays/s, %llu NaN/Inf dropped -> %s\n",
                 o.scene.spec.c_str(), nameOf(algorithmOf(st)), st.mapping.id == Mapping::None ? "" : " mapping ",
@@ -211,9 +249,22 @@ void runRender(const CLI::App* cmd, const RenderOptions& o) {
                 (unsigned long long)s.droppedSamples, o.output.c_str());
     if (!s.mapping.empty()) std::printf("%s", formatMappingStats(s.mapping).c_str());
     if (!s.curve.empty()) std::printf("  final RMSE vs reference: %.6g\n", s.curve.back().rmse);
-    if (s.interrupted)
-        throw RenderInterrupted("interrupted: wrote the " + std::to_string(s.iterations) +
-                                " iterations rendered so far to " + o.output);
+    if (!s.interrupted) {  // --preview-hold; SIGINT / SIGTERM end it
+        std::signal(SIGINT, requestStop);
+        std::signal(SIGTERM, requestStop);
+        preview.hold(&gStopRequested);
+        std::signal(SIGINT, SIG_DFL);
+        std::signal(SIGTERM, SIG_DFL);
+    }
+    const std::string kept = std::to_string(s.iterations) + " iterations rendered so far to " + o.output +
+                             (o.checkpoint.empty() ? ""
+                                                   : " and the checkpoint " + o.checkpoint +
+                                                         " (continue with --resume " + o.checkpoint + ")");
+    if (!distributedFailure().empty()) {
+        std::fprintf(stderr, "raylab: error: %s; wrote the %s\n", distributedFailure().c_str(), kept.c_str());
+        abortDistributed(4);  // MPI_Finalize would wait for the lost rank
+    }
+    if (s.interrupted) throw RenderInterrupted("interrupted: wrote the " + kept);
 }
 
 }  // namespace
@@ -255,8 +306,20 @@ void addRenderCommand(CLI::App& app, RenderOptions& o) {
     cmd->add_option("--reference", o.reference, "Reference image for the RMSE log");
     cmd->add_option("--log", o.log, "CSV of (seconds, iterations, rmse) at log-spaced times");
     cmd->add_option("--stats", o.stats, "JSON statistics");
+    cmd->add_option("--checkpoint", o.checkpoint,
+                    "Write the render's state to this file at the end, on SIGINT / SIGTERM and every "
+                    "--checkpoint-every seconds");
+    cmd->add_option("--checkpoint-every", o.checkpointEvery, "Seconds of rendering between checkpoints (> 0)")
+        ->check(finiteIn(0, 1e7, true));
+    cmd->add_option("--resume", o.resume,
+                    "Continue the render of this checkpoint (--spp / --time then count its iterations / seconds)")
+        ->check(CLI::ExistingFile);
+    cmd->add_option("--rank-timeout", o.rankTimeout,
+                    "Under mpirun: seconds rank 0 waits for a rank's frame before it reports the rank lost (> 0)")
+        ->check(finiteIn(0, 1e6, true));
     addVplOptions(cmd, o.vpl);
     addSceneOptions(cmd, o.scene);
+    addPreviewOptions(cmd, o.preview);
     cmd->add_flag("-q,--quiet", o.quiet, "No progress line");
     cmd->callback([&o, cmd]() { runRender(cmd, o); });
 }

@@ -17,23 +17,10 @@
 #include "scene/scene.h"
 #include "tools/cli_checks.h"
 #include "tools/commands.h"
+#include "tools/rte_args.h"
 
 namespace rl {
 namespace {
-
-struct RteArgs {
-    SceneArgs scene;
-    std::string workload = "ao16", shader = "tail", treelets, l2, accel = "bkd", bkdBuilder = "sah", treeletQueues;
-    std::string config, json, output, instances = "auto";
-    float aoRadius = kRteDefaultAoRadius;
-    uint32_t seed = 0, spp = 1, maxDepth = 0;
-    int threads = 0;
-    // RteConfig overrides, applied after --config when given.
-    uint32_t threadsHw = 0, traversalLatency = 0, geometryLatency = 0, memoryLatency = 0, l2Latency = 0;
-    uint32_t stackMemory = 0, stackDepth = 0, treeletBytes = 0;
-    double memBytesPerCycle = 0.0, clockGHz = 0.0;
-    std::vector<std::pair<CLI::Option*, std::function<void(RteConfig&)>>> overrides;
-};
 
 RteAccelKind parseRteAccel(const std::string& s) {
     for (RteAccelKind k : {RteAccelKind::BKd, RteAccelKind::NodeBvh, RteAccelKind::ChildBvh})
@@ -51,6 +38,11 @@ bool parseOnOff(const std::string& s, const char* option) {
     throw std::invalid_argument(std::string(option) + " '" + s + "': expected on or off");
 }
 
+// The tree the image was serialized from: B-KD's own SAH build, or the binned-SAH BVH.
+const char* rteBuilderName(const RteSimulationOptions& so) {
+    return so.accel == RteAccelKind::BKd && so.bkdBuilder == RteBkdBuilder::Sah ? "bkd-sah" : "bvh-sah";
+}
+
 RteConfig makeConfig(const RteArgs& a) {
     RteConfig c;
     if (!a.config.empty()) loadRteConfig(a.config, c);
@@ -63,9 +55,9 @@ RteConfig makeConfig(const RteArgs& a) {
     return c;
 }
 
-void runRte(const RteArgs& a) {
-    checkWritable(a.json, "--json");
-    checkWritable(a.output, "--output");
+}  // namespace
+
+RteSimulationOptions rteSimulationOptionsOf(const RteArgs& a) {
     RteSimulationOptions so;
     so.workload = a.workload;
     if (a.shader == "tail")
@@ -82,6 +74,62 @@ void runRte(const RteArgs& a) {
     so.workloadOptions.maxDepth = a.maxDepth;
     if (a.workload != "ao16" && a.workload != "pt")
         throw std::invalid_argument("--workload '" + a.workload + "': expected ao16 or pt");
+    return so;
+}
+
+nlohmann::json rteResultJson(const RteArgs& a, const RteSimulationOptions& so, const RteSimulationResult& r) {
+    const RteStats& st = r.stats;
+    const RteValidation& v = r.validation;
+    const RteWorkloadOptions& wo = so.workloadOptions;
+    const double raysPerHostSecond = r.simSeconds > 0 ? double(st.rays) / r.simSeconds : 0.0;
+    const double cyclesPerHostSecond = r.simSeconds > 0 ? double(st.cycles) / r.simSeconds : 0.0;
+    nlohmann::json j = rteStatsJson(st, so.config);
+    j["mismatches"] = v.mismatches;
+    j["ties"] = v.ties;
+    j["edge_rounding"] = v.edgeRounding;
+    j["interval_rounding"] = v.intervalRounding;
+    j["reference_mismatches"] = v.referenceMismatches;
+    j["reference_ties"] = v.referenceTies;
+    j["validated_rays"] = v.rays;
+    j["image_differing_pixels"] = r.differingPixels;
+    j["sim_rays_per_host_s"] = raysPerHostSecond;
+    j["sim_cycles_per_host_s"] = cyclesPerHostSecond;
+    j["sim_host_seconds"] = r.simSeconds;
+    j["build_host_seconds"] = r.buildSeconds;
+    j["validate_host_seconds"] = r.validateSeconds;
+    j["config"] = nlohmann::json::parse(rteConfigJson(so.config));
+    j["scene"] = a.scene.spec;
+    j["triangles"] = r.triangles;
+    j["builder"] = rteBuilderName(so);
+    j["accel_nodes"] = r.accelNodes;
+    j["accel_bytes"] = r.accelBytes;
+    j["treelets"] = r.treelets;
+    j["two_level"] = r.twoLevel;
+    j["instances"] = r.instances;
+    j["bottom_trees"] = r.bottomTrees;
+    j["world_triangles"] = r.worldTriangles;
+    j["image_triangles"] = r.imageTriangles;
+    j["options"] = {{"workload", a.workload},
+                    {"shader", rteShaderName(wo.shader)},
+                    {"accel", rteAccelName(so.accel)},
+                    {"instances", a.instances},
+                    {"bkd_builder", rteBkdBuilderName(so.bkdBuilder)},
+                    {"width", r.width},
+                    {"height", r.height},
+                    {"spp", wo.spp},
+                    {"seed", wo.seed},
+                    {"ao_radius", wo.aoRadius},
+                    {"max_depth", r.maxDepth},
+                    {"dropped_contributions", r.droppedContributions}};
+    return j;
+}
+
+namespace {
+
+void runRte(const RteArgs& a) {
+    checkWritable(a.json, "--json");
+    checkWritable(a.output, "--output");
+    const RteSimulationOptions so = rteSimulationOptionsOf(a);
     ThreadLimit limit(a.threads);
 
     Scene scene;
@@ -93,8 +141,7 @@ void runRte(const RteArgs& a) {
     const RteValidation& v = r.validation;
     const RteWorkloadOptions& wo = so.workloadOptions;
     const RteAccelKind kind = so.accel;
-    // The tree the image was serialized from: B-KD's own SAH build, or the binned-SAH BVH.
-    const char* builder = kind == RteAccelKind::BKd && so.bkdBuilder == RteBkdBuilder::Sah ? "bkd-sah" : "bvh-sah";
+    const char* builder = rteBuilderName(so);
     const uint64_t differing = r.differingPixels;
     const double simSeconds = r.simSeconds;
     const double raysPerHostSecond = simSeconds > 0 ? double(st.rays) / simSeconds : 0.0;
@@ -126,47 +173,7 @@ void runRte(const RteArgs& a) {
                   .c_str());
     for (const std::string& e : v.examples) std::printf("  mismatch: %s\n", e.c_str());
 
-    if (!a.json.empty()) {
-        nlohmann::json j = rteStatsJson(st, cfg);
-        j["mismatches"] = v.mismatches;
-        j["ties"] = v.ties;
-        j["edge_rounding"] = v.edgeRounding;
-        j["interval_rounding"] = v.intervalRounding;
-        j["reference_mismatches"] = v.referenceMismatches;
-        j["reference_ties"] = v.referenceTies;
-        j["validated_rays"] = v.rays;
-        j["image_differing_pixels"] = differing;
-        j["sim_rays_per_host_s"] = raysPerHostSecond;
-        j["sim_cycles_per_host_s"] = cyclesPerHostSecond;
-        j["sim_host_seconds"] = simSeconds;
-        j["build_host_seconds"] = r.buildSeconds;
-        j["validate_host_seconds"] = r.validateSeconds;
-        j["config"] = nlohmann::json::parse(rteConfigJson(cfg));
-        j["scene"] = a.scene.spec;
-        j["triangles"] = r.triangles;
-        j["builder"] = builder;
-        j["accel_nodes"] = r.accelNodes;
-        j["accel_bytes"] = r.accelBytes;
-        j["treelets"] = r.treelets;
-        j["two_level"] = r.twoLevel;
-        j["instances"] = r.instances;
-        j["bottom_trees"] = r.bottomTrees;
-        j["world_triangles"] = r.worldTriangles;
-        j["image_triangles"] = r.imageTriangles;
-        j["options"] = {{"workload", a.workload},
-                        {"shader", rteShaderName(wo.shader)},
-                        {"accel", rteAccelName(kind)},
-                        {"instances", a.instances},
-                        {"bkd_builder", rteBkdBuilderName(so.bkdBuilder)},
-                        {"width", r.width},
-                        {"height", r.height},
-                        {"spp", wo.spp},
-                        {"seed", wo.seed},
-                        {"ao_radius", wo.aoRadius},
-                        {"max_depth", r.maxDepth},
-                        {"dropped_contributions", r.droppedContributions}};
-        writeFileAtomically(a.json, j.dump(2) + "\n");
-    }
+    if (!a.json.empty()) writeFileAtomically(a.json, rteResultJson(a, so, r).dump(2) + "\n");
     if (!a.output.empty()) saveImage(r.image, a.output);
     if (v.mismatches > 0 || v.referenceMismatches > 0 || differing > 0)
         throw std::runtime_error("validation failed: " + std::to_string(v.mismatches) + " rays differ from Embree, " +
@@ -180,6 +187,12 @@ void addRteCommand(CLI::App& app) {
     auto a = std::make_shared<RteArgs>();
     CLI::App* cmd =
         app.add_subcommand("rte", "Run a workload through the simulated ray traversal engine (docs/rte.md)");
+    addRteOptions(cmd, *a);
+    cmd->callback([a] { runRte(*a); });
+}
+
+void addRteOptions(CLI::App* cmd, RteArgs& args) {
+    RteArgs* a = &args;
     cmd->add_option("scene", a->scene.spec, "Scene file or built-in name (triangles only)")->required();
     addSceneOptions(cmd, a->scene);
     cmd->add_option("--workload", a->workload, "ao16 (16 AO rays per pixel) or pt (path tracing with NEE)")
@@ -245,7 +258,6 @@ void addRteCommand(CLI::App& app) {
     over(
         "--clock-ghz", a->clockGHz, "Clock converting cycles to seconds (2.0)",
         [](RteConfig& c, double v) { c.clockGHz = v; }, finiteIn(0, 1e3, true));
-    cmd->callback([a] { runRte(*a); });
 }
 
 }  // namespace rl

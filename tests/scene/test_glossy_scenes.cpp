@@ -8,6 +8,7 @@
 #include <set>
 #include <string>
 
+#include "../common/scene_messages.h"
 #include "core/log.h"
 #include "render/shading/bsdf.h"
 #include "scene/scene_loader.h"
@@ -17,17 +18,6 @@ using namespace rl;
 namespace {
 
 const std::string kGlossy = RAYLAB_PROJECT_DIR "/scenes/glossy/";
-
-// Runs f with warnings printed, returns what went to stderr.
-std::string stderrOf(const std::function<void()>& f) {
-    bool quiet = warningsQuiet();
-    warningsQuiet() = false;
-    testing::internal::CaptureStderr();
-    f();
-    std::string out = testing::internal::GetCapturedStderr();
-    warningsQuiet() = quiet;
-    return out;
-}
 
 bool near3(Vec3 a, Vec3 b, float eps = 1e-4f) { return length(a - b) <= eps; }
 

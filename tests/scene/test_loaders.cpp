@@ -11,6 +11,7 @@
 #include <functional>
 #include <sstream>
 
+#include "../common/scene_messages.h"
 #include "core/image.h"
 #include "core/log.h"
 #include "scene/builtin_scenes.h"
@@ -25,28 +26,6 @@ using namespace rl;
 namespace {
 
 const std::string kShared = RAYLAB_SHARED_SCENES;
-
-// Message of the SceneError that f throws ("" and a test failure if none).
-std::string errorOf(const std::function<void()>& f) {
-    try {
-        f();
-    } catch (const SceneError& e) {
-        return e.what();
-    }
-    ADD_FAILURE() << "expected a SceneError";
-    return "";
-}
-
-// Runs f with warnings printed, returns what went to stderr.
-std::string stderrOf(const std::function<void()>& f) {
-    bool quiet = warningsQuiet();
-    warningsQuiet() = false;
-    testing::internal::CaptureStderr();
-    f();
-    std::string out = testing::internal::GetCapturedStderr();
-    warningsQuiet() = quiet;
-    return out;
-}
 
 LoadOptions withDefines(std::map<std::string, std::string> defines) {
     LoadOptions o;

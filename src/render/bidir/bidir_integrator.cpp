@@ -140,6 +140,20 @@ uint64_t lightCacheCapacity(double vertices, double bytesPerVertex, bool afterOv
     return capacity;
 }
 
+uint64_t restoredCacheCapacity(const std::vector<uint64_t>& state, uint64_t prepared, double bytesPerVertex) {
+    if (state.size() != 1) throw std::invalid_argument("the saved state is not one light vertex cache capacity");
+    const uint64_t c = state[0];
+    if ((c == 0) != (prepared == 0))
+        throw std::invalid_argument(prepared
+                                        ? "the saved state has no light vertex cache capacity"
+                                        : "the saved state has a light vertex cache capacity, this algorithm none");
+    // The capacity only grows (after an overflow), and never beyond the budget.
+    if (c && (c < prepared || double(c) * bytesPerVertex > kLightCacheBudgetBytes))
+        throw std::invalid_argument("the saved light vertex cache capacity " + std::to_string(c) + " is outside [" +
+                                    std::to_string(prepared) + ", the budget]");
+    return c;
+}
+
 namespace {
 
 template <class Tracer>
@@ -193,6 +207,13 @@ struct BidirIntegrator : Integrator {
     }
 
     VcmParams iterationParams(uint32_t it) const { return bidirIterationParams(base, baseRadius, alpha, it); }
+
+    // The radius is a function of the iteration index alone (bidirIterationParams); the cache capacity is
+    // the one state an iteration leaves for the next.
+    std::vector<uint64_t> carriedState() const override { return {capacity}; }
+    void restoreState(const std::vector<uint64_t>& s) override {
+        capacity = restoredCacheCapacity(s, capacity, sizeof(LightVertex));
+    }
 
     void iterate(uint32_t it, Film& film, RenderStats& stats) override {
         stats.bidir.push_back(iterate(it));

@@ -27,6 +27,9 @@ constexpr double kLightCacheBudgetBytes = 8.0 * (1u << 30);
 // kLightCacheBudgetBytes it throws std::invalid_argument naming the options (before the render), or, when
 // growing after an overflow (mid-render), stays at the budget with a warning.
 uint64_t lightCacheCapacity(double vertices, double bytesPerVertex, bool afterOverflow = false);
+// A capacity saved by a checkpoint (Integrator::carriedState: {capacity}), checked against the one this
+// integrator prepared (0: unlimited); throws std::invalid_argument saying what is wrong.
+uint64_t restoredCacheCapacity(const std::vector<uint64_t>& state, uint64_t prepared, double bytesPerVertex);
 
 struct BidirTotals {
     uint64_t rays = 0, shadowRays = 0, dropped = 0;

@@ -115,6 +115,7 @@ class CpuMappingBackend {
     }
     void syncFilm(Film&) const {}  // the film is host memory
     void resetFilm() const {}
+    void loadFilm(const Film&) const {}  // the film is host memory
     void synchronize() const {}
 
     const std::vector<LaunchRecord>& records() const { return records_; }

@@ -97,6 +97,9 @@ class BidirMappingRunner {
     }
 
     double averageLength() const { return averageLength_; }
+    // The light vertex cache capacity (0: unlimited), which an overflow grows for later iterations.
+    uint64_t cacheCapacity() const { return capacity_; }
+    void setCacheCapacity(uint64_t c) { capacity_ = c; }
 
     // One iteration: `frame` gets the reference's per-iteration image.
     BidirIterationStats iterate(uint32_t it, std::vector<float>& frame, BidirTotals& totals) {
@@ -363,6 +366,10 @@ class BidirMappingIntegrator : public Integrator {
         stats.averageLightPathLength = runner_.averageLength();
     }
     void finish(RenderStats& stats) override { runner_.collect(stats.mapping, stats.iterations); }
+    std::vector<uint64_t> carriedState() const override { return {runner_.cacheCapacity()}; }
+    void restoreState(const std::vector<uint64_t>& s) override {
+        runner_.setCacheCapacity(restoredCacheCapacity(s, runner_.cacheCapacity(), sizeof(LightVertex)));
+    }
 
  private:
     B backend_;

@@ -42,6 +42,8 @@ class PtMappingIntegrator : public Integrator {
         for (const LaunchRecord& r : backend_.records()) stats.rays += r.rays, stats.shadowRays += r.shadowRays;
     }
     void syncFilm(Film& film) override { backend_.syncFilm(film); }
+    void loadFilm(const Film& film) override { backend_.loadFilm(film); }
+    uint64_t pathsPerIteration(uint64_t) const override { return cfg_.pathsPerFrame; }
 
     void finish(RenderStats& stats) override {
         MappingStats& ms = stats.mapping;
