@@ -9,6 +9,7 @@ exit code, a text the message must contain and the line it must name (if the for
 The files are committed; rerun this after changing a case. `{f}` in a command is the case's file, `{out}` an
 output path that must not exist afterwards.
 """
+import base64
 import json
 import os
 import struct
@@ -172,6 +173,48 @@ case("image-wrong-size.pfm", b"PF\n4 4\n-1.0\n" + b"\0" * 192, "is 4x4, the rend
 case("obj-garbage-kd.mtl", "newmtl m\nKd 0.5 abc 0.5\n", "")
 cases.pop()
 case("obj-garbage-kd.obj", "mtllib obj-garbage-kd.mtl\n" + TRI + "usemtl m\nf 1 2 3\n", "obj-garbage-kd.mtl:2: Kd")
+
+# ---- pbrt-v4 (src/scene/pbrt_*): file:line:column
+PBRT_TRI = 'Shape "trianglemesh" "point3 P" [ 0 0 0 1 0 0 0 1 0 ] '
+case("pbrt-index-range.pbrt", "WorldBegin\n" + PBRT_TRI + '"integer indices" [ 0 1 7 ]\n',
+     "indices[2] = 7 is out of range (P has 3 points)", 2)
+case("pbrt-nan-vertex.pbrt", 'WorldBegin\nShape "trianglemesh" "point3 P" [ 0 0 0 1 0 nan 0 1 0 ] '
+     '"integer indices" [ 0 1 2 ]\n', "'point3 P' expects numbers, got 'nan'", 2)
+case("pbrt-short-rgb.pbrt", 'WorldBegin\nMaterial "diffuse" "rgb reflectance" [ 0.5 0.5 ]\n',
+     "'rgb reflectance' needs 3 values, got 2", 2)
+case("pbrt-unterminated-string.pbrt", 'WorldBegin\nShape "trianglemesh" "string P" "oops\n', "unterminated string", 2)
+case("pbrt-missing-include.pbrt", 'WorldBegin\nInclude "pbrt-missing-include-target.pbrt"\n',
+     "cannot find included file", 2)
+case("pbrt-include-cycle.pbrt", 'WorldBegin\nInclude "pbrt-include-cycle.pbrt"\n', "include cycle", 2)
+case("pbrt-unknown-directive.pbrt", 'Camera "perspective" "float fov" [ 45 ]\nWorldBegin\nFrobnicate 1 2 3\n',
+     "unknown directive 'Frobnicate'", 3)
+case("pbrt-missing-plymesh.pbrt", 'WorldBegin\nShape "plymesh" "string filename" [ "pbrt-no-such-mesh.ply" ]\n',
+     "cannot find PLY file", 2)
+
+# ---- glTF 2.0 (src/scene/gltf_*): the JSON path
+def gltf_triangle(indices, count=3):
+    pos = struct.pack("<9f", 0, 0, 0, 1, 0, 0, 0, 1, 0)
+    idx = struct.pack("<3H", *indices) + b"\0\0"
+    buf = pos + idx
+    return json.dumps({
+        "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+        "buffers": [{"byteLength": len(buf),
+                     "uri": "data:application/octet-stream;base64," + base64.b64encode(buf).decode()}],
+        "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36},
+                        {"buffer": 0, "byteOffset": 36, "byteLength": 6}],
+        "accessors": [{"bufferView": 0, "componentType": 5126, "count": count, "type": "VEC3",
+                       "min": [0, 0, 0], "max": [1, 1, 0]},
+                      {"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"}]})
+
+
+case("gltf-index-range.gltf", gltf_triangle((0, 1, 7)), "meshes[0].primitives[0]: index 7 out of range (3 vertices)")
+case("gltf-accessor-overrun.gltf", gltf_triangle((0, 1, 2), count=300), "overrun bufferViews[0] (36 bytes)")
+case("gltf-missing-bin.gltf", '{"asset":{"version":"2.0"},"buffers":[{"byteLength":36,"uri":"gltf-missing-bin.bin"}]}',
+     "gltf-missing-bin.bin")
+case("gltf-truncated-json.gltf", '{"asset":{"version":"2.0"', "parse error")
+case("gltf-truncated.glb", b"glTF\x02\x00\x00\x00\xff\xff\xff\x7f", "its GLB header declares 2147483647 bytes",
+     binary=True)
 
 # ---- found by the fuzzers (scripts/fuzz; the inputs also under tests/data/fuzz)
 case("fuzz-ply-empty-element-huge-count.ply", "ply\nformat ascii 1.0\nelement a 999999999999999999\nend_header\n",
