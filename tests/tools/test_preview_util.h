@@ -19,13 +19,11 @@
 #include <thread>
 #include <vector>
 
+#include "run_raylab.h"
+
 namespace preview_test {
 
-inline std::filesystem::path tempDir(const std::string& what) {
-    auto d = std::filesystem::temp_directory_path() / ("raylab_preview_" + what + "_" + std::to_string(::getpid()));
-    std::filesystem::create_directories(d);
-    return d;
-}
+inline std::filesystem::path tempDir(const std::string& what) { return processTempDir("preview_" + what); }
 
 // A listening socket on 127.0.0.1 and a port the system chose.
 struct Listener {
