@@ -172,7 +172,9 @@ raylab_subsystem(raylab_preview ${RAYLAB_PREVIEW_SOURCES})
 target_link_libraries(raylab_preview PUBLIC raylab_engine CLI11::CLI11 PkgConfig::HTTPLIB
   PRIVATE nlohmann_json::nlohmann_json)
 
-file(GLOB RAYLAB_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/tools/*.cpp)
+file(GLOB RAYLAB_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/tools/*.cpp
+  ${CMAKE_SOURCE_DIR}/src/tools/experiment/*.cpp  # raylab experiment (docs/experiments.md)
+  ${CMAKE_SOURCE_DIR}/src/tools/report/*.cpp)  # raylab report
 if(RAYLAB_TOOL_SOURCES)
   add_executable(raylab ${RAYLAB_TOOL_SOURCES})
   target_compile_options(raylab PRIVATE ${RAYLAB_WARNINGS} ${RAYLAB_ARCH_FLAGS})

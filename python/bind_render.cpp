@@ -24,9 +24,9 @@ namespace {
 // the files the CLI writes (--output, --png, --exposure, --log, --stats) and --quiet, since render() returns
 // the image and the statistics; nor an option added to the CLI later, until it is handled here.
 const std::set<std::string> kRenderKeywords = {
-    "algo",      "device", "radius", "alpha",  "photon-grid", "photon-query", "mapping", "kernels", "paths-per-frame",
-    "pool-size", "accel",  "mis",    "spp",    "time",        "max-depth",    "seed",    "threads", "reference",
-    "size",      "env",    "sun",    "lookat", "fov"};
+    "algo",      "device", "radius", "alpha",  "photon-grid", "photon-query", "mapping", "kernels",  "paths-per-frame",
+    "pool-size", "accel",  "mis",    "spp",    "time",        "max-depth",    "seed",    "threads",  "reference",
+    "size",      "env",    "sun",    "lookat", "fov",         "sampler",      "rr",      "rr-depth", "light-select"};
 
 bool isRenderKeyword(const CLI::Option& o) {
     return kRenderKeywords.count(o.get_lnames().front()) || o.get_group() == rl::kVplOptionsGroup;

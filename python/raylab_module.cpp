@@ -56,6 +56,9 @@ py::dict catalog() {
     d["accels"] = rowsOf(rl::accelNames());
     d["devices"] = rowsOf(rl::deviceNames());
     d["mis"] = rowsOf(rl::misNames());
+    d["samplers"] = rowsOf(rl::samplerNames());
+    d["roulette"] = rowsOf(rl::rouletteNames());
+    d["light_selections"] = rowsOf(rl::lightSelectionNames());
     d["vpl_visibility"] = rowsOf(rl::vplVisibilityNames());
     d["builtin_scenes"] = scenes;
     return d;

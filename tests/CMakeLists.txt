@@ -23,6 +23,8 @@ raylab_test_suite(accel raylab_accel)
 raylab_test_suite(render raylab_engine)
 raylab_test_suite(rte "raylab_rte;raylab_engine")
 raylab_test_suite(tools raylab_engine)
+# The quick forms of `raylab experiment` (Experiment.*) carry the ctest label `experiment` (docs/experiments.md).
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_SOURCE_DIR}/experiment_labels.cmake)
 raylab_test_suite(vpl raylab_engine)
 # Sanitizer builds (scripts/sanitize) also test the photon structures' parallel builds (TBB, atomics) without
 # compiling the rest of raylab_render: their sources and their test alone. Normal builds run that test in

@@ -4,8 +4,10 @@
 #include <cstdio>
 
 #include "accel/accel_kind.h"
+#include "core/filter.h"
 #include "render/integrators/path_tracer.h"
 #include "render/photon/photon_search.h"
+#include "render/shading/lights.h"
 #include "vpl/vpl_params.h"
 
 namespace rl {
@@ -85,6 +87,24 @@ constexpr NamedValue<MisHeuristic> kMis[] = {
     {MisHeuristic::Power, "power", "power heuristic (beta 2)"},
     {MisHeuristic::Balance, "balance", "balance heuristic"},
 };
+constexpr NamedValue<FilterType> kFilters[] = {
+    {FilterType::Box, "box", "box, radius 0.5: one pixel (the thesis's and SmallVCM's)"},
+    {FilterType::Tent, "tent", "tent, radius 1"},
+    {FilterType::Gaussian, "gaussian", "Gaussian, sigma 0.5, radius 1.5 (3 sigma)"},
+    {FilterType::Mitchell, "mitchell", "Mitchell-Netravali B = C = 1/3, radius 2"},
+};
+constexpr NamedValue<SamplerKind> kSamplers[] = {
+    {SamplerKind::Tea, "tea", "TEA random numbers (the thesis's, the default)"},
+    {SamplerKind::Sobol, "sobol", "Owen-scrambled Sobol points, shuffled per pixel (pt and the bidirectional family)"},
+};
+constexpr NamedValue<RouletteRule> kRoulette[] = {
+    {RouletteRule::Albedo, "albedo", "continue with the BSDF's albedo (the thesis's; default for built-in scenes)"},
+    {RouletteRule::Throughput, "throughput", "continue with the path throughput, cap 0.95 (default for scene files)"},
+};
+constexpr NamedValue<LightSelection> kLightSelections[] = {
+    {LightSelection::Uniform, "uniform", "every light equally likely (SmallVCM's, the default)"},
+    {LightSelection::Power, "power", "in proportion to the light's emitted power"},
+};
 
 template <class Row>
 const Row* findName(std::span<const Row> rows, std::string_view name) {
@@ -128,7 +148,11 @@ std::span<const NamedValue<PhotonQueryMode>> photonQueryNames() { return kQuerie
 std::span<const NamedValue<Accel>> accelNames() { return kAccels; }
 std::span<const NamedValue<Device>> deviceNames() { return kDevices; }
 std::span<const NamedValue<MisHeuristic>> misNames() { return kMis; }
+std::span<const NamedValue<SamplerKind>> samplerNames() { return kSamplers; }
+std::span<const NamedValue<RouletteRule>> rouletteNames() { return kRoulette; }
+std::span<const NamedValue<LightSelection>> lightSelectionNames() { return kLightSelections; }
 std::span<const NamedValue<VplVisibility>> vplVisibilityNames() { return kVplVisibility; }
+std::span<const NamedValue<FilterType>> filterNames() { return kFilters; }
 
 const AlgorithmInfo& info(Algorithm a) {
     for (const AlgorithmInfo& r : kAlgorithms)
@@ -149,7 +173,11 @@ const char* nameOf(PhotonQueryMode q) { return valueName<PhotonQueryMode>(kQueri
 const char* nameOf(Accel a) { return valueName<Accel>(kAccels, a); }
 const char* nameOf(Device d) { return valueName<Device>(kDevices, d); }
 const char* nameOf(MisHeuristic h) { return valueName<MisHeuristic>(kMis, h); }
+const char* nameOf(SamplerKind k) { return valueName<SamplerKind>(kSamplers, k); }
+const char* nameOf(RouletteRule r) { return valueName<RouletteRule>(kRoulette, r); }
+const char* nameOf(LightSelection l) { return valueName<LightSelection>(kLightSelections, l); }
 const char* nameOf(VplVisibility v) { return valueName<VplVisibility>(kVplVisibility, v); }
+const char* nameOf(FilterType f) { return valueName<FilterType>(kFilters, f); }
 
 Algorithm parseAlgorithm(std::string_view name, std::string_view option) {
     if (const AlgorithmInfo* r = findName<AlgorithmInfo>(kAlgorithms, name)) return r->id;
@@ -171,9 +199,15 @@ PhotonQueryMode parsePhotonQuery(std::string_view n, std::string_view o) {
 Accel parseAccel(std::string_view n, std::string_view o) { return parseValue<Accel>(kAccels, n, o); }
 Device parseDevice(std::string_view n, std::string_view o) { return parseValue<Device>(kDevices, n, o); }
 MisHeuristic parseMis(std::string_view n, std::string_view o) { return parseValue<MisHeuristic>(kMis, n, o); }
+SamplerKind parseSampler(std::string_view n, std::string_view o) { return parseValue<SamplerKind>(kSamplers, n, o); }
+RouletteRule parseRoulette(std::string_view n, std::string_view o) { return parseValue<RouletteRule>(kRoulette, n, o); }
+LightSelection parseLightSelection(std::string_view n, std::string_view o) {
+    return parseValue<LightSelection>(kLightSelections, n, o);
+}
 VplVisibility parseVplVisibility(std::string_view n, std::string_view o) {
     return parseValue<VplVisibility>(kVplVisibility, n, o);
 }
+FilterType parseFilter(std::string_view n, std::string_view o) { return parseValue<FilterType>(kFilters, n, o); }
 
 std::string mappingNamesOf(const Algorithm* a) {
     std::string s;
@@ -223,7 +257,11 @@ std::string formatCatalog() {
     table("ray casters (--accel):\n", accelNames());
     table("devices (--device):\n", deviceNames());
     table("MIS heuristics (--mis):\n", misNames());
+    table("samplers (--sampler):\n", samplerNames());
+    table("Russian roulette (--rr):\n", rouletteNames());
+    table("light selection (--light-select):\n", lightSelectionNames());
     table("many-light visibility (--visibility):\n", vplVisibilityNames());
+    table("pixel filters (--filter, --filter-radius):\n", filterNames());
     return o;
 }
 

@@ -16,8 +16,12 @@ namespace rl {
 // Declared with their kernels (accel/ray_caster.h, integrators/path_tracer.h, photon/photon_search.h).
 enum class Accel : uint32_t;
 enum class MisHeuristic : uint32_t;
+enum class SamplerKind : uint32_t;     // core/rng.h
+enum class RouletteRule : uint32_t;    // integrators/path_tracer.h
+enum class LightSelection : uint32_t;  // shading/lights.h
 enum class PhotonGridType : uint32_t;
 enum class PhotonQueryMode : uint32_t;
+enum class FilterType : uint32_t;  // core/filter.h
 
 enum class Algorithm : uint32_t { Pt, Eye, Lt, Bpt, LvcBpt, Ppm, Sppm, Pbpm, Vcm, Gll, Mrcs, Vsl, Vpl, VplKk };
 
@@ -86,7 +90,11 @@ std::span<const NamedValue<PhotonQueryMode>> photonQueryNames();
 std::span<const NamedValue<Accel>> accelNames();
 std::span<const NamedValue<Device>> deviceNames();
 std::span<const NamedValue<MisHeuristic>> misNames();
+std::span<const NamedValue<SamplerKind>> samplerNames();
+std::span<const NamedValue<RouletteRule>> rouletteNames();
+std::span<const NamedValue<LightSelection>> lightSelectionNames();
 std::span<const NamedValue<VplVisibility>> vplVisibilityNames();
+std::span<const NamedValue<FilterType>> filterNames();
 
 const AlgorithmInfo& info(Algorithm a);
 const MappingInfo& info(Mapping m);  // throws std::invalid_argument for Mapping::None
@@ -98,7 +106,11 @@ const char* nameOf(PhotonQueryMode q);
 const char* nameOf(Accel a);
 const char* nameOf(Device d);
 const char* nameOf(MisHeuristic h);
+const char* nameOf(SamplerKind k);
+const char* nameOf(RouletteRule r);
+const char* nameOf(LightSelection l);
 const char* nameOf(VplVisibility v);
+const char* nameOf(FilterType f);
 
 // Parse a name; `option` (e.g. "--algo") names where it came from in the error, which lists the valid names.
 Algorithm parseAlgorithm(std::string_view name, std::string_view option = "--algo");
@@ -108,7 +120,11 @@ PhotonQueryMode parsePhotonQuery(std::string_view name, std::string_view option 
 Accel parseAccel(std::string_view name, std::string_view option = "--accel");
 Device parseDevice(std::string_view name, std::string_view option = "--device");
 MisHeuristic parseMis(std::string_view name, std::string_view option = "--mis");
+SamplerKind parseSampler(std::string_view name, std::string_view option = "--sampler");
+RouletteRule parseRoulette(std::string_view name, std::string_view option = "--rr");
+LightSelection parseLightSelection(std::string_view name, std::string_view option = "--light-select");
 VplVisibility parseVplVisibility(std::string_view name, std::string_view option = "--visibility");
+FilterType parseFilter(std::string_view name, std::string_view option = "--filter");
 
 // Comma-separated names of the mappings of `a` (all mappings when a is empty).
 std::string mappingNamesOf(const Algorithm* a = nullptr);

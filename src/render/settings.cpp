@@ -6,6 +6,7 @@
 #include <string>
 
 #include "render/integrator.h"
+#include "scene/builtin_scenes.h"
 #include "vpl/local_lights.h"
 
 namespace rl {
@@ -14,6 +15,22 @@ Algorithm algorithmOf(const RenderSettings& st) {
     if (st.algorithm) return *st.algorithm;
     if (st.mapping.id != Mapping::None) return info(st.mapping.id).algorithm;
     return Algorithm::Pt;
+}
+
+// --sampler, --rr, --rr-depth, --light-select: where they are implemented (docs/render.md).
+static void validateSamplingOptions(const RenderSettings& st, Algorithm algo) {
+    const AlgorithmInfo& a = info(algo);
+    if (st.rrDepth > kMaxRouletteDepth)
+        throw std::invalid_argument("--rr-depth must be in [1, " + std::to_string(kMaxRouletteDepth) + "]");
+    if (a.manyLight &&
+        (st.sampler != SamplerKind::Tea || st.rr || st.rrDepth || st.lightSelect != LightSelection::Uniform))
+        throw std::invalid_argument(
+            std::string("--sampler, --rr, --rr-depth and --light-select are not implemented for --algo ") + a.name +
+            " (the many-light methods use TEA, albedo roulette and uniform selection)");
+    if (a.bidirectional && ((st.rr && *st.rr != RouletteRule::Albedo) || st.rrDepth))
+        throw std::invalid_argument(
+            std::string("--rr throughput and --rr-depth are implemented for pt only, not --algo ") + a.name +
+            " (the bidirectional family keeps the albedo rule from the first vertex)");
 }
 
 void validateSettings(const RenderSettings& st) {
@@ -50,6 +67,7 @@ void validateSettings(const RenderSettings& st) {
         throw std::invalid_argument("--radius must be a positive fraction of the scene's bounding-sphere radius");
     if (!(st.alpha > 0.f && st.alpha <= 1.f)) throw std::invalid_argument("--alpha must be in (0, 1]");
     validateVplParams(st.vpl);
+    validateSamplingOptions(st, algo);
     if (info(algo).manyLight && st.device == Device::Cuda && st.vpl.visibility != VplVisibility::Ray)
         throw std::invalid_argument(
             "--device cuda renders the many-light methods with shadow rays only: add "
@@ -86,10 +104,20 @@ void validateVplParams(const VplParams& v) {
         throw std::invalid_argument("--shadow-bias must be a finite number of texel footprints >= 0");
 }
 
+RouletteRule defaultRoulette(const Scene& scene, Algorithm algo) {
+    // Loaders name a scene by its file; built-in scenes by their spec; hand-made ones stay unnamed.
+    const bool fromFile = !scene.name.empty() && !isBuiltinSceneName(scene.name);
+    return fromFile && algo == Algorithm::Pt ? RouletteRule::Throughput : RouletteRule::Albedo;
+}
+
 PathTracerParams pathTracerParams(const Scene& scene, const RenderSettings& st) {
     PathTracerParams p;
     p.heuristic = st.heuristic;
     p.seed = st.seed;
+    p.sampler = st.sampler;
+    p.lightSelect = st.lightSelect;
+    p.rr = st.rr ? *st.rr : defaultRoulette(scene, algorithmOf(st));
+    p.rrDepth = st.rrDepth ? st.rrDepth : (p.rr == RouletteRule::Albedo ? 1u : kDefaultThroughputRouletteDepth);
     if (st.maxDepth > 0)
         p.maxDepth = st.maxDepth;
     else if (scene.maxDepth > 0)

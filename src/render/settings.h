@@ -28,6 +28,14 @@ struct RenderSettings {
     uint32_t maxDepth = 0;        // 0: the scene file's value, else unlimited (safety cap kDefaultMaxDepth)
     MisHeuristic heuristic = MisHeuristic::Power;
     uint32_t seed = 0;
+    // Random numbers of pt and the bidirectional family (docs/render.md "Samplers").
+    SamplerKind sampler = SamplerKind::Tea;
+    // Russian roulette (docs/render.md): unset, albedo for built-in and hand-made scenes (the thesis's
+    // experiments), throughput for scene files; rrDepth 0: the rule's default (albedo 1, throughput 5).
+    std::optional<RouletteRule> rr;
+    uint32_t rrDepth = 0;
+    // Light selection of pt and the bidirectional family (docs/lights.md "Light selection").
+    LightSelection lightSelect = LightSelection::Uniform;
     int threads = 0;          // 0: all cores
     uint32_t iterations = 0;  // paths per pixel; 0: run until timeLimit
     double timeLimit = 0.0;   // seconds; 0: run until `iterations`
@@ -93,6 +101,13 @@ struct RenderResult {
 
 // Called after every iteration with the statistics so far.
 using ProgressCallback = std::function<void(const RenderStats&, const RenderSettings&)>;
+
+// --rr-depth's range; throughput roulette starts at vertex 5 unless told (Mitsuba 3's rr_depth).
+constexpr uint32_t kMaxRouletteDepth = 65535;
+constexpr uint32_t kDefaultThroughputRouletteDepth = 5;
+// The roulette rule of a render that sets none: throughput for pt on scenes loaded from a file; albedo
+// for built-in and hand-made scenes (the thesis's experiments, SmallVCM's scenes) and other algorithms.
+RouletteRule defaultRoulette(const Scene& scene, Algorithm algo);
 
 // The path tracer's parameters for these settings and this scene.
 PathTracerParams pathTracerParams(const Scene& scene, const RenderSettings& settings);

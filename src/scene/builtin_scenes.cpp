@@ -141,6 +141,32 @@ void buildSmallVcm(int id, Scene& scene) {
     scene.maxDepth = 10;
 }
 
+// Thesis Figure 4.8 (lines 4476-4479): "the Cornell Box with walls that have an albedo of 0.99". SmallVCM's
+// box with the ceiling light (smallvcm:1), every diffuse and glossy surface made grey diffuse of `albedo`;
+// the mirror sphere stays. Light paths are long, which is what biases the original stochastic hash grid.
+void buildAlbedoBox(float albedo, const std::string& spec, Scene& scene) {
+    buildSmallVcm(1, scene);
+    scene.name = spec;
+    for (Material& m : scene.materials)
+        if ((m.type == BsdfType::Diffuse && maxComponent(m.diffuse) > 0.f) || m.type == BsdfType::Phong) {
+            Material grey = diffuseMaterial(Vec3(albedo));
+            grey.twoSided = m.twoSided;
+            m = grey;
+        }
+}
+
+// The number after "name:" in [0, 1] (`open`: 1 excluded), or a SceneError naming the scene.
+float albedoOf(const std::string& spec, size_t prefix, bool open) {
+    const char* s = spec.c_str() + prefix;
+    char* end = nullptr;
+    errno = 0;
+    float a = std::strtof(s, &end);
+    if (end == s || *end != '\0' || errno != 0 || !(a >= 0.f && (open ? a < 1.f : a <= 1.f)))
+        throw SceneError("bad built-in scene '" + spec + "': the albedo must be a number in [0, 1" +
+                         (open ? ")" : "]"));
+    return a;
+}
+
 void buildFurnace(float albedo, const std::string& spec, Scene& scene) {
     scene.name = spec;
     Material m = diffuseMaterial(Vec3(albedo));
@@ -171,12 +197,15 @@ const std::vector<BuiltinSceneInfo>& builtinScenes() {
         {"furnace[:albedo]",
          "white furnace: closed diffuse cube (albedo, default 0.5) emitting 1 inside; "
          "exact radiance 1 / (1 - albedo)"},
+        {"albedo-box[:albedo]",
+         "smallvcm:1 with every wall grey diffuse of albedo (default 0.99): thesis Figure 4.8's Cornell box"},
     };
     return list;
 }
 
 bool isBuiltinSceneName(const std::string& spec) {
-    return spec.rfind("smallvcm:", 0) == 0 || spec == "smallvcm" || spec == "furnace" || spec.rfind("furnace:", 0) == 0;
+    return spec.rfind("smallvcm:", 0) == 0 || spec == "smallvcm" || spec == "furnace" ||
+           spec.rfind("furnace:", 0) == 0 || spec == "albedo-box" || spec.rfind("albedo-box:", 0) == 0;
 }
 
 void loadBuiltinScene(const std::string& spec, Scene& scene) {
@@ -188,15 +217,9 @@ void loadBuiltinScene(const std::string& spec, Scene& scene) {
         return;
     }
     if (spec == "furnace") return buildFurnace(0.5f, "furnace:0.5", scene);
-    if (spec.rfind("furnace:", 0) == 0) {
-        const char* s = spec.c_str() + 8;
-        char* end = nullptr;
-        errno = 0;
-        float a = std::strtof(s, &end);
-        if (end == s || *end != '\0' || errno != 0 || !(a >= 0.f && a <= 1.f))
-            throw SceneError("bad built-in scene '" + spec + "': furnace albedo must be a number in [0, 1]");
-        return buildFurnace(a, spec, scene);
-    }
+    if (spec.rfind("furnace:", 0) == 0) return buildFurnace(albedoOf(spec, 8, false), spec, scene);
+    if (spec == "albedo-box") return buildAlbedoBox(0.99f, "albedo-box:0.99", scene);
+    if (spec.rfind("albedo-box:", 0) == 0) return buildAlbedoBox(albedoOf(spec, 11, true), spec, scene);
     throw SceneError("unknown built-in scene '" + spec + "'");
 }
 

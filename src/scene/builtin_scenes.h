@@ -1,5 +1,6 @@
 // Scenes defined in code: SmallVCM's four Cornell boxes (smallvcm:0 .. 3, as
-// specified in shared/scenes/smallvcm-cornell/SCENE.md) and a white furnace.
+// specified in shared/scenes/smallvcm-cornell/SCENE.md), a white furnace and
+// the albedo-0.99 box of thesis Figure 4.8.
 // Also the unit primitives (Mitsuba's rectangle, cube, disk) that the Mitsuba
 // loader instances.
 #pragma once
@@ -26,7 +27,9 @@ bool isBuiltinSceneName(const std::string& spec);
 // Fills `scene` (not finalized). smallvcm:N: 512x512, maxDepth 10 (SmallVCM's
 // path length). furnace[:a]: closed cube [-1,1]^3 of two-sided diffuse albedo
 // a (default 0.5) emitting L_e = 1 towards its inside, camera at the centre; a
-// converged render is L_e / (1 - a) in every pixel. Throws SceneError for an
+// converged render is L_e / (1 - a) in every pixel. albedo-box[:a]: smallvcm:1
+// with every diffuse and glossy surface grey diffuse of albedo a in [0, 1)
+// (default 0.99), the mirror sphere kept. Throws SceneError for an
 // unknown name or variant.
 void loadBuiltinScene(const std::string& spec, Scene& scene);
 

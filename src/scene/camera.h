@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <string>
 
+#include "core/filter.h"
 #include "core/vec.h"
 
 namespace rl {
@@ -31,6 +32,7 @@ struct Camera {
     Vec3 forward{0.f, 0.f, -1.f}, right{1.f, 0.f, 0.f}, up{0.f, 1.f, 0.f};  // orthonormal
     float tanHalfFovX = 0.41421356f;                                        // 45 degrees horizontal field of view
     int width = 512, height = 512;
+    PixelFilter filter;  // the pixel reconstruction filter (core/filter.h); the unit box by default
 
     // Builds the orthonormal frame from a look direction and an up hint.
     void setLookDirection(const Vec3& pos, const Vec3& fwd, const Vec3& upHint, float horizontalFovDegrees) {
@@ -49,15 +51,17 @@ struct Camera {
         return normalize(forward + right * sx + up * sy);
     }
 
-    // Projects a world point to raster coordinates; false when behind the camera or outside the image.
-    RL_HD bool rasterize(const Vec3& p, Vec2& raster) const {
+    // Projects a world point to raster coordinates; false when behind the camera or more than `margin` pixels
+    // outside the image (a wide filter's pixels reach beyond the border).
+    RL_HD bool rasterize(const Vec3& p, Vec2& raster, float margin = 0.f) const {
         Vec3 d = p - position;
         float z = dot(d, forward);
         if (z <= 0.f) return false;
         float sx = dot(d, right) / (z * tanHalfFovX);
         float sy = dot(d, up) / (z * tanHalfFovY());
         raster = Vec2((sx + 1.f) * 0.5f * float(width), (1.f - sy) * 0.5f * float(height));
-        return raster.x >= 0.f && raster.x < float(width) && raster.y >= 0.f && raster.y < float(height);
+        return raster.x >= -margin && raster.x < float(width) + margin && raster.y >= -margin &&
+               raster.y < float(height) + margin;
     }
 
     // Area of the image plane at distance 1 from the pinhole (the camera's importance normalization).

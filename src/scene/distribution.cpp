@@ -18,6 +18,7 @@
 // (sin(theta)-weighted) tables.
 #include "scene/distribution.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -93,6 +94,69 @@ uint32_t appendEnvMapDistribution(const Texture& texture, std::vector<float>& po
         }
     }
     return offset;
+}
+
+namespace {
+
+// Mean luminance of a lat-long map over the sphere (rows weighted by sin(theta), the solid angle).
+double meanEnvLuminance(const Texture& t) {
+    double sum = 0.0, weight = 0.0;
+    for (size_t y = 0; y < t.height; ++y) {
+        const double sinTheta = std::sin(M_PI * (double(y) + 0.5) / double(t.height));
+        for (size_t x = 0; x < t.width; ++x) {
+            const float* c = &t.rgb[(y * t.width + x) * 3];
+            sum += sinTheta * luminance(Vec3(c[0], c[1], c[2]));
+        }
+        weight += sinTheta * double(t.width);
+    }
+    return weight > 0.0 ? sum / weight : 0.0;
+}
+
+}  // namespace
+
+double lightPower(const Light& l, const std::vector<Texture>& textures, float sceneRadius) {
+    const double y = std::max(0.0, double(luminance(l.radiance)));
+    const double diskArea = M_PI * double(sceneRadius) * sceneRadius;
+    switch (l.type) {
+        case LightType::Triangle:  // Lambertian emitter: pi L A
+            return M_PI * y * l.area;
+        case LightType::Sphere:
+            return M_PI * y * 4.0 * M_PI * double(l.radius) * l.radius;
+        case LightType::Point:  // intensity over the sphere
+            return 4.0 * M_PI * y;
+        case LightType::Spot: {  // full intensity inside the falloff start, half (on average) in the ramp
+            const double full = 1.0 - l.cosFalloffStart, ramp = double(l.cosFalloffStart) - l.cosCutoff;
+            return 2.0 * M_PI * y * (full + 0.5 * std::max(0.0, ramp));
+        }
+        case LightType::Directional:  // irradiance through the scene's disk
+            return y * diskArea;
+        case LightType::Constant:  // radiance from every direction through the disk
+            return 4.0 * M_PI * diskArea * y;
+        case LightType::EnvMap: {
+            const bool ok = l.envTexture >= 0 && size_t(l.envTexture) < textures.size();
+            return ok ? 4.0 * M_PI * diskArea * y * meanEnvLuminance(textures[size_t(l.envTexture)]) : 0.0;
+        }
+    }
+    return 0.0;
+}
+
+void assignPowerSelection(std::vector<Light>& lights, const std::vector<Texture>& textures, float sceneRadius) {
+    std::vector<double> power(lights.size());
+    double total = 0.0;
+    for (size_t i = 0; i < lights.size(); ++i) total += power[i] = lightPower(lights[i], textures, sceneRadius);
+    if (!(total > 0.0) || !std::isfinite(total)) {
+        std::fill(power.begin(), power.end(), 1.0);
+        total = double(lights.size());
+    }
+    double cdf = 0.0;
+    size_t last = 0;  // the last light of non-zero power
+    for (size_t i = 0; i < lights.size(); ++i)
+        if (power[i] > 0.0) last = i;
+    for (size_t i = 0; i < lights.size(); ++i) {
+        lights[i].powerPmf = float(power[i] / total);
+        lights[i].powerCdf = i > last ? 2.f : float(cdf);
+        cdf += power[i] / total;
+    }
 }
 
 }  // namespace rl

@@ -13,4 +13,11 @@ namespace rl {
 // per texel) to `pool`; returns the offset of the tables in the pool.
 uint32_t appendEnvMapDistribution(const Texture& texture, std::vector<float>& pool);
 
+// Emitted power (luminance, W up to a constant) of each light of the flattened scene; infinite lights
+// emit through the disk of radius sceneRadius tangent to the bounding sphere (pbrt-v4's Phi).
+double lightPower(const Light& light, const std::vector<Texture>& textures, float sceneRadius);
+// Fills Light::powerPmf / powerCdf: probabilities proportional to lightPower (uniform when every
+// light has zero power), accumulated in double.
+void assignPowerSelection(std::vector<Light>& lights, const std::vector<Texture>& textures, float sceneRadius);
+
 }  // namespace rl

@@ -34,6 +34,11 @@ struct Light {
     int32_t envTexture = -1;      // texture with the lat-long radiance
     uint32_t envDistOffset = 0;   // offset into SceneView::distributionData (marginal + conditional CDFs)
     uint32_t shape = kInvalidId;  // Triangle: triangle index; Sphere: sphere index
+    // Selection by power (--light-select power, render/shading/lights.h): this light's probability,
+    // proportional to its emitted power, and the sum of the probabilities of the lights before it
+    // (a CDF strided through the light array; 2 after the last light of non-zero power, never
+    // reached). Filled by Scene::finalize (assignPowerSelection, scene/distribution.h).
+    float powerPmf = 0.f, powerCdf = 0.f;
 };
 
 RL_HD inline bool isDeltaLight(const Light& l) {

@@ -118,6 +118,7 @@ class Loader : private Document {
     std::optional<int> findMaxDepth(Node n) const;
     void parseIntegrator(Node n);
     void parseSensor(Node n);
+    void parseRFilter(Node rfilter, Camera& camera);  // <rfilter> of the film: the camera's pixel filter
 
     // ---- emitters outside shapes (mitsuba_loader.cpp)
     void parseEmitter(Node n);

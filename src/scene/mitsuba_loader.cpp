@@ -66,6 +66,29 @@ void Loader::parseIntegrator(Node n) {
     if (auto d = findMaxDepth(n)) scene_.maxDepth = *d;
 }
 
+// <rfilter> with Mitsuba 3's parameters: box (radius 0.5), tent (radius, 1), gaussian (stddev, 0.5; cut at 4
+// stddev), mitchell (B, C, 1/3; radius 2). A film without one keeps raylab's box (Mitsuba's own default is
+// gaussian), so that renders of files that never asked for a filter stay as they were.
+void Loader::parseRFilter(Node rf, Camera& cam) {
+    const std::string type = rf.attribute("type").value();
+    try {
+        if (type == "box")
+            cam.filter = makePixelFilter(FilterType::Box, 0.5f);
+        else if (type == "tent")
+            cam.filter = makePixelFilter(FilterType::Tent, getFloat(rf, "radius", 1.f));
+        else if (type == "gaussian") {
+            const float stddev = getFloat(rf, "stddev", 0.5f);
+            cam.filter = makePixelFilter(FilterType::Gaussian, 4.f * stddev, stddev);
+        } else if (type == "mitchell")
+            cam.filter = makePixelFilter(FilterType::Mitchell, 2.f, 0.5f, getFloat(rf, "B", 1.f / 3.f),
+                                         getFloat(rf, "C", 1.f / 3.f));
+        else
+            warnAt(rf, "rfilter '" + type + "' is not supported (box, tent, gaussian, mitchell), using a box");
+    } catch (const std::invalid_argument& e) {
+        fail(rf, std::string("rfilter '") + type + "': " + e.what());
+    }
+}
+
 void Loader::parseSensor(Node n) {
     std::string type = n.attribute("type").value();
     if (type != "perspective" && type != "thinlens") {
@@ -83,6 +106,7 @@ void Loader::parseSensor(Node n) {
     cam.height = film ? getInt(film, "height", 576) : 576;
     if (const std::string problem = imageSizeProblem(cam.width, cam.height); !problem.empty())
         fail(film, "film " + problem);
+    if (Node rf = film ? film.child("rfilter") : Node()) parseRFilter(rf, cam);
     Mat4 m = getTransform(n);
     // Mitsuba camera space: looks along +z, +y up, +x to the image's LEFT.
     Vec3 f = column(m, 2), up = column(m, 1), right = -column(m, 0);

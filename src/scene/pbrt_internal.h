@@ -128,6 +128,7 @@ class Loader {
     // ---- camera, film, lights (pbrt_lights.cpp)
     void buildCamera();
     void film(const std::string& type, const Params& p, const Loc& loc);
+    bool pixelFilter(const std::string& type, const Params& p, const Loc& loc);  // false: not one raylab has
     void lightSource(const std::string& type, const Params& p, const Loc& loc);
     void infiniteLight(const Params& p, const Loc& loc);
 

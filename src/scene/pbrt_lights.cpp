@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <stdexcept>
 #include <string>
 #include <utility>
 
@@ -61,6 +62,27 @@ void Loader::film(const std::string& type, const Params& p, const Loc& loc) {
             warnOnce(std::string("film-") + k, loc, std::string("Film \"") + k + "\" is not supported, ignored");
         }
     reportUnused(p, "Film \"" + type + "\"");
+}
+
+// PixelFilter with pbrt-v4's defaults: box (radius 0.5), triangle (2), gaussian (1.5, sigma 0.5), mitchell (2,
+// B = C = 1/3). raylab's filters are square: xradius is used, a different yradius is warned about.
+bool Loader::pixelFilter(const std::string& type, const Params& p, const Loc& loc) {
+    const FilterType t = type == "box"        ? FilterType::Box
+                         : type == "triangle" ? FilterType::Tent
+                         : type == "gaussian" ? FilterType::Gaussian
+                                              : FilterType::Mitchell;
+    if (t == FilterType::Mitchell && type != "mitchell") return false;
+    const float defaults[] = {0.5f, 2.f, 1.5f, 2.f};
+    const float r = p.getFloat("xradius", defaults[uint32_t(t)]);
+    if (p.getFloat("yradius", r) != r) warnOnce("filter-yradius", loc, "PixelFilter yradius != xradius: using xradius");
+    try {
+        scene_.camera.filter =
+            makePixelFilter(t, r, p.getFloat("sigma", 0.5f), p.getFloat("B", 1.f / 3.f), p.getFloat("C", 1.f / 3.f));
+    } catch (const std::invalid_argument& e) {
+        fail(loc, "PixelFilter \"" + type + "\": " + e.what());
+    }
+    reportUnused(p, "PixelFilter \"" + type + "\"");
+    return true;
 }
 
 void Loader::buildCamera() {

@@ -222,10 +222,11 @@ void Loader::directive(Tokenizer& tok, const Token& t) {
         }
         Params p = Params::parse(tok);
         if (d == "ColorSpace" && arg == "srgb") return;
+        if (d == "PixelFilter" && pixelFilter(arg, p, loc)) return;
         warnOnce(d, loc,
                  d + " \"" + arg + "\" ignored (" +
                      (d == "Sampler"       ? "raylab's integrators choose their own random numbers"
-                      : d == "PixelFilter" ? "raylab uses a box filter"
+                      : d == "PixelFilter" ? "raylab has box, triangle, gaussian and mitchell; using a box"
                       : d == "ColorSpace"  ? "raylab renders linear sRGB"
                                            : "not used by raylab") +
                      ")");

@@ -211,6 +211,8 @@ void Scene::finalize() {
         flatLights_.push_back(l);
     }
     if (flatLights_.empty()) warn("scene '" + name + "' has no light: the image will be black");
+    assignPowerSelection(flatLights_, textures,
+                         maxf(0.5f * length(boundsMax_ - boundsMin_), 1e-6f));  // view()'s radius
     finalized_ = true;
 }
 

@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -17,6 +18,7 @@
 #include "scene/scene_loader.h"
 #include "tools/cli_checks.h"
 #include "tools/commands.h"
+#include "tools/experiment/methodology.h"
 #include "tools/reference_cache.h"
 
 namespace rl {
@@ -38,18 +40,6 @@ struct AlgoBenchArgs {
     std::string photonScene;
     std::string photonAlgorithm = "ppm";
 };
-
-// First time at which the RMSE curve reaches `target` (linear in log-log between samples), or -1.
-double timeToRmse(const std::vector<ConvergencePoint>& curve, double target) {
-    for (size_t i = 0; i < curve.size(); ++i) {
-        if (curve[i].rmse > target) continue;
-        if (i == 0) return curve[0].seconds;
-        double t0 = std::log(curve[i - 1].seconds), t1 = std::log(curve[i].seconds);
-        double e0 = std::log(curve[i - 1].rmse), e1 = std::log(curve[i].rmse), e = std::log(target);
-        return std::exp(t0 + (t1 - t0) * (e0 - e) / std::max(e0 - e1, 1e-12));
-    }
-    return -1.0;
-}
 
 Image referenceFor(const AlgoBenchArgs& a, const std::string& spec, const Scene& scene) {
     const ReferenceKey key{
@@ -87,7 +77,8 @@ void report(const std::string& title, const std::string& spec, std::vector<Run>&
     for (const Run& r : runs) {
         const RenderStats& s = r.result.stats;
         double ips = s.seconds > 0 ? s.iterations / s.seconds : 0.0;
-        double t = timeToRmse(s.curve, target);
+        double t = timeToRmse(s.curve, target);  // methodology.h (thesis 4.7)
+        if (!std::isfinite(t)) t = -1.0;         // not reached
         double finalRmse = s.curve.empty() ? 0.0 : s.curve.back().rmse;
         std::printf("  %-22s %7.3f it/s  %5u it  final RMSE %.4g  time to RMSE %.3g s\n", r.label.c_str(), ips,
                     s.iterations, finalRmse, t);

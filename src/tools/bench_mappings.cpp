@@ -4,6 +4,8 @@
 // sizes; each figure the median of repeated time-limited renders.
 // `--algo bpt|pm|vcm`: time to a fixed RMSE against a long reference render
 // (thesis Tables 4.3 and 4.7), as the baseline's time over the mapping's.
+#include "tools/bench_mappings.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -17,6 +19,7 @@
 #include "scene/scene.h"
 #include "tools/cli_checks.h"
 #include "tools/commands.h"
+#include "tools/experiment/methodology.h"
 
 namespace rl {
 
@@ -37,16 +40,7 @@ struct MappingBenchArgs {
     std::string json;
 };
 
-struct Config {
-    std::string mapping;
-    uint32_t kernels;
-    std::string label() const { return kernels ? mapping + " #" + std::to_string(kernels) : mapping; }
-};
-
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
+using Config = MappingKernelConfig;
 
 // One timed repeat's settings (seed = repeat); the caller adds the mapping.
 RenderSettings benchSettings(const MappingBenchArgs& a, int repeat) {
@@ -69,14 +63,7 @@ void runMappingBench(const MappingBenchArgs& a) {
     if (sa.size.empty()) sa.size = "640x360";
     Scene scene;
     loadSceneForCommand(sa, scene, /*defaultSunIfUnlit=*/true);
-    std::vector<Config> configs;
-    const Algorithm algo = parseAlgorithm(a.algorithm);
-    for (const MappingInfo& m : mappingCatalog()) {  // every mapping of the algorithm, every kernel configuration
-        if (m.algorithm != algo) continue;
-        if (!m.kernelConfigs) configs.push_back({m.name, 0});
-        for (uint32_t k = 1; k < 32; ++k)
-            if (m.kernelConfigs & (1u << k)) configs.push_back({m.name, k});
-    }
+    std::vector<Config> configs = kernelConfigsOf(parseAlgorithm(a.algorithm));
     if (configs.empty()) throw std::invalid_argument("no mappings of --algo " + a.algorithm);
     const std::string baselineName = a.baseline.empty() ? "naive-mk" : a.baseline;
     auto base =
@@ -96,25 +83,12 @@ void runMappingBench(const MappingBenchArgs& a) {
         std::printf("%-20s", c.label().c_str());
         std::fflush(stdout);
         for (size_t i = 0; i < a.pathsPerFrame.size(); ++i) {
-            std::vector<double> rates;
-            uint64_t memory = 0;
-            double utilization = 0.0;
-            for (int rep = 0; rep < a.repeats; ++rep) {
-                RenderSettings st = benchSettings(a, rep);
-                st.mapping.id = parseMapping(c.mapping);
-                st.mapping.kernels = c.kernels;
-                st.mapping.pathsPerFrame = a.pathsPerFrame[i];
-                st.mapping.poolSize = a.poolSize;
-                RenderResult r = renderProgressive(scene, st);
-                rates.push_back(r.stats.raysPerSecond());
-                memory = r.stats.mapping.memoryBytes;
-                const KernelStats* ext = nullptr;  // the kernel that extends paths
-                for (const KernelStats& k : r.stats.mapping.kernels)
-                    if (k.name.find("extend") != std::string::npos || k.name == "path" || k.name == "shade")
-                        ext = ext ? ext : &k;
-                utilization = ext ? KernelStats::utilization(ext->total) : 0.0;
-            }
-            const double m = median(rates);
+            const PtMappingMeasurement pm =
+                measurePtMapping(scene, benchSettings(a, 0), c, a.pathsPerFrame[i], a.poolSize, a.repeats);
+            const std::vector<double>& rates = pm.repeats;
+            const uint64_t memory = pm.mapping.memoryBytes;
+            const double utilization = pm.extendUtilization;
+            const double m = pm.raysPerSecond;
             if (&c == &configs.front()) baseline[i] = m;
             const double ratio = baseline[i] > 0 ? m / baseline[i] : 0.0;
             std::printf(" %8.2f (%4.2f) u%3.0f%%", m * 1e-6, ratio, 100 * utilization);
@@ -144,41 +118,6 @@ void runMappingBench(const MappingBenchArgs& a) {
     if (!a.json.empty()) {
         writeFileAtomically(a.json, out.dump(2) + "\n");
     }
-}
-
-// The mappings compared by --algo bpt (with lvc-bpt: thesis Table 4.3), pm (ppm, sppm, pbpm) or vcm (Table 4.7).
-std::vector<MappingInfo> groupMappings(const std::string& g) {
-    std::vector<MappingInfo> r;
-    for (const MappingInfo& m : mappingCatalog()) {
-        const std::string al = nameOf(m.algorithm);
-        if ((g == "bpt" && (al == "bpt" || al == "lvc-bpt")) ||
-            (g == "pm" && (al == "ppm" || al == "sppm" || al == "pbpm")) || (g == "vcm" && al == "vcm"))
-            r.push_back(m);
-    }
-    if (r.empty()) throw std::invalid_argument("--algo must be pt, bpt, pm or vcm");
-    return r;
-}
-
-// Seconds until an RMSE curve first reaches `target` (log-linear between its points); infinity if never.
-double timeToRmse(const std::vector<ConvergencePoint>& c, double target) {
-    for (size_t i = 0; i < c.size(); ++i) {
-        if (c[i].rmse > target) continue;
-        if (i == 0) return c[0].seconds;
-        const double la = std::log(c[i - 1].rmse), lb = std::log(c[i].rmse), lt = std::log(target);
-        const double f = la > lb ? (la - lt) / (la - lb) : 1.0;
-        return c[i - 1].seconds + f * (c[i].seconds - c[i - 1].seconds);
-    }
-    return std::numeric_limits<double>::infinity();
-}
-
-// The camera-side kernel whose lane utilization is printed.
-double cameraUtilization(const MappingStats& m) {
-    for (const char* name : {"bpt:camera", "camera", "extend"})
-        for (const KernelStats& k : m.kernels)
-            if (k.name == name) return KernelStats::utilization(k.total);
-    for (const KernelStats& k : m.kernels)
-        if (k.name.find("extend") != std::string::npos) return KernelStats::utilization(k.total);
-    return 0.0;
 }
 
 // Time to the RMSE that the baseline reaches in --seconds (the median of its repeats), against a reference
@@ -266,6 +205,63 @@ void runTimeToRmseBench(const MappingBenchArgs& a) {
 }
 
 }  // namespace
+
+std::vector<MappingKernelConfig> kernelConfigsOf(Algorithm algorithm) {
+    std::vector<MappingKernelConfig> configs;
+    for (const MappingInfo& m : mappingCatalog()) {
+        if (m.algorithm != algorithm) continue;
+        if (!m.kernelConfigs) configs.push_back({m.name, 0});
+        for (uint32_t k = 1; k < 32; ++k)
+            if (m.kernelConfigs & (1u << k)) configs.push_back({m.name, k});
+    }
+    return configs;
+}
+
+PtMappingMeasurement measurePtMapping(const Scene& scene, const RenderSettings& base, const MappingKernelConfig& c,
+                                      uint64_t pathsPerFrame, uint32_t poolSize, int repeats) {
+    PtMappingMeasurement out;
+    for (int rep = 0; rep < repeats; ++rep) {
+        RenderSettings st = base;
+        st.seed = base.seed + uint32_t(rep);
+        st.mapping.id = parseMapping(c.mapping);
+        st.mapping.kernels = c.kernels;
+        st.mapping.pathsPerFrame = pathsPerFrame;
+        st.mapping.poolSize = poolSize;
+        RenderResult r = renderProgressive(scene, st);
+        out.repeats.push_back(r.stats.raysPerSecond());
+        const KernelStats* ext = nullptr;  // the kernel that extends paths
+        for (const KernelStats& k : r.stats.mapping.kernels)
+            if (k.name.find("extend") != std::string::npos || k.name == "path" || k.name == "shade")
+                ext = ext ? ext : &k;
+        out.extendUtilization = ext ? KernelStats::utilization(ext->total) : 0.0;
+        out.mapping = std::move(r.stats.mapping);
+    }
+    out.raysPerSecond = median(out.repeats);
+    return out;
+}
+
+// The mappings compared by --algo bpt (with lvc-bpt: thesis Table 4.3), pm (ppm, sppm, pbpm) or vcm (Table 4.7).
+std::vector<MappingInfo> groupMappings(const std::string& g) {
+    std::vector<MappingInfo> r;
+    for (const MappingInfo& m : mappingCatalog()) {
+        const std::string al = nameOf(m.algorithm);
+        if ((g == "bpt" && (al == "bpt" || al == "lvc-bpt")) ||
+            (g == "pm" && (al == "ppm" || al == "sppm" || al == "pbpm")) || (g == "vcm" && al == "vcm"))
+            r.push_back(m);
+    }
+    if (r.empty()) throw std::invalid_argument("--algo must be pt, bpt, pm or vcm");
+    return r;
+}
+
+// The camera-side kernel whose lane utilization is printed.
+double cameraUtilization(const MappingStats& m) {
+    for (const char* name : {"bpt:camera", "camera", "extend"})
+        for (const KernelStats& k : m.kernels)
+            if (k.name == name) return KernelStats::utilization(k.total);
+    for (const KernelStats& k : m.kernels)
+        if (k.name.find("extend") != std::string::npos) return KernelStats::utilization(k.total);
+    return 0.0;
+}
 
 void addMappingBenchCommand(CLI::App* bench) {
     static MappingBenchArgs args;

@@ -24,6 +24,8 @@ struct SceneArgs {
     std::string size;
     std::vector<float> lookat;  // camera position (3) and target (3), optionally up (3)
     float fov = 0.f;            // horizontal field of view in degrees (0: keep the scene's)
+    std::string filter;         // --filter box|tent|gaussian|mitchell (empty: the scene file's, else box)
+    float filterRadius = 0.f;   // --filter-radius in pixels (0: the filter's default)
 };
 
 // Registers the options of SceneArgs (not the positional scene) on a command.
@@ -54,6 +56,8 @@ struct RenderOptions {
     std::string device = "cpu";
     std::string accel = nameOf(kDefaultAccel);  // embree, or bvh in a build without Embree
     std::string mis = "power";
+    std::string sampler = "tea", rr, lightSelect = "uniform";  // rr empty: the scene type's default
+    uint32_t rrDepth = 0;                                      // 0: the rule's default
     uint32_t spp = 0;
     double seconds = 0.0;
     uint32_t maxDepth = 0;
@@ -88,7 +92,10 @@ void addDiffCommand(CLI::App& app);
 void addCompareCommand(CLI::App& app);  // compare_command.cpp
 void addConvertCommand(CLI::App& app);
 void addBenchCommands(CLI::App& app);
-void addRteCommand(CLI::App& app);   // rte_command.cpp
-void addListCommand(CLI::App& app);  // list_command.cpp
+void addRteCommand(CLI::App& app);         // rte_command.cpp
+void addListCommand(CLI::App& app);        // list_command.cpp
+void addExperimentCommand(CLI::App& app);  // experiment/experiment_command.cpp
+void addReferenceCommand(CLI::App& app);   // reference_command.cpp
+void addReportCommand(CLI::App& app);      // report/report_command.cpp
 
 }  // namespace rl

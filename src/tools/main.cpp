@@ -21,6 +21,9 @@ int main(int argc, char** argv) {
     rl::addBenchCommands(app);
     rl::addRteCommand(app);
     rl::addListCommand(app);
+    rl::addExperimentCommand(app);
+    rl::addReferenceCommand(app);
+    rl::addReportCommand(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -34,6 +34,13 @@ std::string hashOf(const std::string& text) {
     return std::string(out, 8);
 }
 
+std::string stemOf(const std::string& dir, const ReferenceKey& key, const nlohmann::json& j) {
+    char seconds[32];
+    std::snprintf(seconds, sizeof seconds, "%gs", key.seconds);
+    return dir + "/" + sceneFileStem(key.scene) + "_" + key.size + "_" + key.algorithm + "_" + seconds + "_" +
+           hashOf(j.dump());
+}
+
 }  // namespace
 
 std::string sceneFileStem(std::string spec) {
@@ -47,10 +54,7 @@ std::string sceneFileStem(std::string spec) {
 
 Image cachedReference(const std::string& dir, const ReferenceKey& key, const std::function<Image()>& render) {
     const nlohmann::json j = keyJson(key);
-    char seconds[32];
-    std::snprintf(seconds, sizeof seconds, "%gs", key.seconds);
-    const std::string stem = dir + "/" + sceneFileStem(key.scene) + "_" + key.size + "_" + key.algorithm + "_" +
-                             seconds + "_" + hashOf(j.dump());
+    const std::string stem = stemOf(dir, key, j);
     const std::string image = stem + ".exr", keyFile = stem + ".json";
     std::ifstream stored(keyFile);
     if (stored) {

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "core/image.h"
+#include "tools/reference_batches.h"  // ReferenceInfo: the experiments' references (batches, noise floor)
 
 namespace rl {
 

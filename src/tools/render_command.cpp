@@ -67,6 +67,8 @@ nlohmann::json renderStatsJson(const RenderOptions& o, const RenderSettings& st,
     j["scene"] = o.scene.spec;
     j["width"] = scene.camera.width;
     j["height"] = scene.camera.height;
+    j["filter"] = nameOf(scene.camera.filter.type);  // the pixel filter (docs/render.md)
+    j["filter_radius"] = scene.camera.filter.radius;
     j["iterations"] = s.iterations;
     j["interrupted"] = s.interrupted;  // ended by SIGINT / SIGTERM before its --spp or --time
     if (distributedJob().size > 1) {   // where rank 0's time went (docs/distributed.md)
@@ -85,6 +87,10 @@ nlohmann::json renderStatsJson(const RenderOptions& o, const RenderSettings& st,
     j["threads"] = o.threads;
     j["max_depth"] = params.maxDepth;
     j["mis"] = o.mis;
+    j["sampler"] = nameOf(params.sampler);
+    j["rr"] = nameOf(params.rr);
+    j["rr_depth"] = params.rrDepth;
+    j["light_select"] = nameOf(params.lightSelect);
     if (!s.bidir.empty()) {
         j["radius"] = o.radius;
         j["alpha"] = o.alpha;
@@ -128,6 +134,10 @@ RenderSettings renderSettingsOf(const RenderOptions& o) {
     st.device = parseDevice(o.device);
     st.accel = parseAccel(o.accel);
     st.heuristic = parseMis(o.mis);
+    st.sampler = parseSampler(o.sampler);
+    if (!o.rr.empty()) st.rr = parseRoulette(o.rr);
+    st.rrDepth = o.rrDepth;
+    st.lightSelect = parseLightSelection(o.lightSelect);
     st.photonGrid = parsePhotonGrid(o.photonGrid);
     st.photonQuery = parsePhotonQuery(o.photonQuery);
     st.maxDepth = o.maxDepth;
@@ -292,6 +302,15 @@ void addRenderCommand(CLI::App& app, RenderOptions& o) {
         ->check(integerIn(1, 1ll << 30));
     cmd->add_option("--accel", o.accel, "CPU ray caster: " + joinNames(accelNames()));
     cmd->add_option("--mis", o.mis, "MIS heuristic: " + joinNames(misNames()));
+    cmd->add_option("--sampler", o.sampler, "Random numbers: " + joinNames(samplerNames()) + " (default tea)");
+    cmd->add_option("--rr", o.rr,
+                    "Russian roulette: " + joinNames(rouletteNames()) +
+                        " (default: albedo for built-in scenes, throughput for scene files; pt only for throughput)");
+    cmd->add_option("--rr-depth", o.rrDepth,
+                    "First vertex where roulette may end a path (default: 1 for albedo, 5 for throughput)")
+        ->check(integerIn(1, kMaxRouletteDepth));
+    cmd->add_option("--light-select", o.lightSelect,
+                    "Light selection: " + joinNames(lightSelectionNames()) + " (default uniform)");
     cmd->add_option("--spp", o.spp, "Iterations (one path per pixel each; default 16 without --time)")
         ->check(integerIn(1, 1ll << 30));
     cmd->add_option("--time", o.seconds, "Render for this many seconds")->check(finiteIn(0, 1e7, true));

@@ -2,6 +2,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <stdexcept>
 
 #include "scene/scene_loader.h"
@@ -49,6 +50,11 @@ void addSceneOptions(CLI::App* cmd, SceneArgs& a) {
         ->expected(6, 9)
         ->check(finiteIn(-1e30, 1e30));
     cmd->add_option("--fov", a.fov, "Camera: horizontal field of view in degrees")->check(finiteIn(0, 179, true));
+    cmd->add_option("--filter", a.filter,
+                    "Pixel reconstruction filter: " + joinNames(filterNames()) +
+                        " (default: the scene file's, else box; docs/render.md)");
+    cmd->add_option("--filter-radius", a.filterRadius, "Pixel filter radius in pixels (default: the filter's own)")
+        ->check(finiteIn(0, kMaxFilterRadius, true));
 }
 
 void loadSceneForCommand(const SceneArgs& args, Scene& scene, bool defaultSunIfUnlit) {
@@ -98,6 +104,26 @@ void loadSceneForCommand(const SceneArgs& args, Scene& scene, bool defaultSunIfU
             if (!(length(target - pos) > 0.f) || !(length(cross(target - pos, up)) > 0.f))
                 throw std::invalid_argument("--lookat: target equals position, or up is parallel to the view");
             c.setLookDirection(pos, target - pos, up, fovDeg);
+        };
+    }
+    if (!args.filter.empty() || args.filterRadius > 0.f) {
+        // Validated before the scene loads: a bad name is an error naming the option, not a late failure.
+        const std::optional<FilterType> type =
+            args.filter.empty() ? std::nullopt : std::optional<FilterType>(parseFilter(args.filter, "--filter"));
+        auto inner = options.beforeFinalize;
+        options.beforeFinalize = [type, radius = args.filterRadius, inner](Scene& s) {
+            if (inner) inner(s);
+            const PixelFilter& was = s.camera.filter;
+            // --filter alone: the filter's own radius; --filter-radius alone: the scene's filter, resized.
+            const FilterType t = type.value_or(was.type);
+            float r = radius;
+            if (!(r > 0.f) && !type) r = was.radius;
+            const float sigma = t == FilterType::Gaussian && r > 0.f ? r / 3.f : 0.5f;
+            try {
+                s.camera.filter = makePixelFilter(t, r, sigma, was.b, was.c);
+            } catch (const std::invalid_argument& e) {
+                throw std::invalid_argument(std::string("--filter / --filter-radius: ") + e.what());
+            }
         };
     }
     scene = loadScene(args.spec, options);

@@ -128,5 +128,36 @@ TEST(MappingsBidir, NaiveBptUtilizationFallsWithDepth) {
     }
 }
 
+// LVC-BPTmk / VCMmk's camera pass on StreamingPTmk: each extend launch runs over the live camera paths
+// compacted by the previous one and the pixels regenerated behind them, each shadow launch over the queued
+// rays, so no launch leaves more than one partial warp (RegenerationPTmk's pool, before, launched every slot,
+// idle or not); the paths left at a vertex are what the next launches run over.
+TEST(MappingsBidir, StreamingCameraPoolLeavesAtMostOnePartialWarpPerLaunch) {
+    warningsQuiet() = true;
+    Scene s = loadScene("smallvcm:1");
+    s.camera.width = 64;
+    s.camera.height = 64;
+    for (const char* m : {"lvc-bpt-mk", "vcm-mk"}) {
+        const RenderResult r = render(s, m[0] == 'l' ? "lvc-bpt" : "vcm", m, 512, 1);
+        const MappingStats& ms = r.stats.mapping;
+        for (const char* name : {"extend", "shadow"}) {
+            const KernelStats& k = kernel(ms, name);
+            ASSERT_GE(k.perStep.size(), 8u) << m << " " << name;
+            ASSERT_LT(k.perStep.size(), size_t(kMaxSteps)) << "one record per launch";
+            for (size_t i = 0; i < k.perStep.size(); ++i) {
+                const LaunchRecord& x = k.perStep[i];
+                EXPECT_LT(x.activeWarps * kWarpSize - x.activeLanes, kWarpSize) << m << " " << name << " launch " << i;
+            }
+        }
+        // Launch i + 1 of extend runs the paths launch i left at a vertex plus the regenerated ones: every
+        // pixel is started once, so the lanes of all launches are the pixels plus the live paths carried.
+        const KernelStats& e = kernel(ms, "extend");
+        uint64_t lanes = 0, carried = 0;
+        for (const LaunchRecord& x : e.perStep) lanes += x.activeLanes;
+        for (size_t i = 0; i + 1 < ms.liveAfterStep.size(); ++i) carried += uint64_t(ms.liveAfterStep[i]);
+        EXPECT_EQ(lanes, 64u * 64u + carried) << m;
+    }
+}
+
 }  // namespace
 }  // namespace rl

@@ -6,11 +6,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <ostream>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "core/parallel.h"
+#include "render/mapping/bidir/bidir_cache.h"
+#include "render/mapping/cpu_backend.h"
 #include "render/photon/photon_search.h"
 #include "stats_util.h"
 
@@ -222,7 +226,21 @@ struct ChoiceTest {
 // z-test of mean(count * f(kept)) against the slot's exact sum of f; per query, a z-test of the mean of
 // sum(weight * f) against the exact range sum; over all slots, the standardized arrival rank of the kept
 // photon (uniform on 1..n: mean (n + 1) / 2, variance (n^2 - 1) / 12), pooled.
-ChoiceTest runChoiceTest(PhotonGridType type, uint32_t iterations) {
+// concurrent: the photons are inserted by a parallelFor of one photon per task (the light pass's order on
+// several threads, which depends on their timing) instead of one after the other.
+void fillGrid(PhotonSearch& s, PhotonGridType type, const std::vector<Vec3>& pos, uint32_t it, bool concurrent) {
+    if (!concurrent) {
+        s.build(type, PhotonQueryMode::While, pos.data(), uint32_t(pos.size()), kRadius, 9, it);
+        return;
+    }
+    uint32_t table = 1;
+    while (table < pos.size()) table *= 2;
+    const StochasticGridWriter w = s.beginStochastic(type, PhotonQueryMode::While, kRadius, table, 9, it, 0);
+    parallelFor(
+        int64_t(pos.size()), [&](int64_t i) { w.insert(pos[size_t(i)], uint32_t(i)); }, 1);
+}
+
+ChoiceTest runChoiceTest(PhotonGridType type, uint32_t iterations, bool concurrent = false) {
     std::mt19937 g(11);
     std::vector<Vec3> pos;
     for (int i = 0; i < 3000; ++i) pos.push_back(uniformPoint(g, -0.2f, 0.2f));
@@ -245,15 +263,15 @@ ChoiceTest runChoiceTest(PhotonGridType type, uint32_t iterations) {
     std::vector<double> qSum(queries.size(), 0.0), qSum2(queries.size(), 0.0);
 
     for (uint32_t it = 0; it < iterations; ++it) {
-        s.build(type, PhotonQueryMode::While, pos.data(), uint32_t(pos.size()), kRadius, 9, it);
+        fillGrid(s, type, pos, it, concurrent);
         const HashGridView& grid = s.view().grid;
         for (SlotTally& t : tallies) {
-            uint32_t kept = grid.indices[t.slot];
+            uint32_t kept = grid.keptPhoton(t.slot);
             auto at = std::lower_bound(t.members.begin(), t.members.end(), kept);
             EXPECT_TRUE(at != t.members.end() && *at == kept);
-            EXPECT_EQ(grid.cells[t.slot], t.members.size());
+            EXPECT_EQ(grid.cellCount(t.slot), t.members.size());
             t.chosen[at - t.members.begin()]++;
-            double e = grid.cells[t.slot] * photonValue(kept);
+            double e = grid.cellCount(t.slot) * photonValue(kept);
             t.sum += e;
             t.sum2 += e * e;
         }
@@ -310,6 +328,54 @@ TEST(PhotonSearch, RectifiedStochasticGridIsUniformAndUnbiased) {
     EXPECT_EQ(r.meanFailures, 0);
     EXPECT_EQ(r.queryFailures, 0) << "worst |z| " << r.worstQueryZ;
     EXPECT_LT(std::fabs(r.rankZ), normalTwoSidedQuantile(1e-3));
+}
+
+// The same when the photons arrive concurrently, in an order set by the threads' timing (as in a light pass
+// on several threads): reservoir sampling is unbiased for any arrival order.
+TEST(PhotonSearch, RectifiedStochasticGridFilledConcurrentlyStaysUniformAndUnbiased) {
+    ChoiceTest r = runChoiceTest(PhotonGridType::StochasticRectified, 2000, true);
+    ASSERT_GE(r.slots, 20);
+    EXPECT_EQ(r.chiFailures, 0);
+    EXPECT_EQ(r.meanFailures, 0);
+    EXPECT_EQ(r.queryFailures, 0) << "worst |z| " << r.worstQueryZ;
+}
+
+// A light pass keys vertex k of light path i as i * perPath + k; the cache's path starts turn the kept key
+// into a cache entry, and a vertex the cache dropped is no photon. The original grid keeps the photon of the
+// latest vertex step (the lock-step light loop's last writer), whatever the order of the inserts.
+TEST(PhotonSearch, StochasticKeysNameCacheEntriesByPathAndVertex) {
+    const uint32_t perPath = 4;
+    const std::vector<uint32_t> pathStart = {0, 2, 5, 5};  // paths of 2, 3 and 1 vertices; path 2's was dropped
+    const std::vector<Vec3> cache(5, Vec3(0.01f, 0.02f, 0.03f));
+    const uint32_t keys[] = {1 * 4 + 2, 0 * 4 + 0, 1 * 4 + 0, 2 * 4 + 0, 0 * 4 + 1, 1 * 4 + 1};
+    for (PhotonGridType t : {PhotonGridType::StochasticOriginal, PhotonGridType::StochasticRectified}) {
+        uint32_t keptDropped = 0, rounds = t == PhotonGridType::StochasticOriginal ? 1 : 600;
+        for (uint32_t it = 0; it < rounds; ++it) {
+            PhotonSearch s;
+            const StochasticGridWriter w = s.beginStochastic(t, PhotonQueryMode::While, kRadius, 8, 3, it, perPath);
+            for (uint32_t k : keys) w.insert(cache[0], k);
+            s.finishStochastic(pathStart.data());
+            const HashGridView& g = s.view().grid;
+            const uint32_t slot = g.slotOf(cache[0]);
+            ASSERT_EQ(g.cellCount(slot), 6u);
+            const uint32_t kept = g.keptPhoton(slot);
+            const std::vector<Visit> found = collect(s.view(), cache[0], kRadius, cache);
+            if (t == PhotonGridType::StochasticOriginal) {
+                EXPECT_EQ(kept, 4u);  // path 1, vertex 2: step 2
+            }
+            if (kept == kInvalidId) {
+                ++keptDropped;
+                EXPECT_TRUE(found.empty());
+            } else {
+                ASSERT_LT(kept, 5u);
+                EXPECT_EQ(found, (std::vector<Visit>{{kept, 6.f}}));
+            }
+        }
+        if (t == PhotonGridType::StochasticRectified) {  // the dropped vertex is kept 1/6 of the time
+            const double p = 1.0 / 6.0, se = std::sqrt(p * (1 - p) / rounds);
+            EXPECT_LT(std::fabs(keptDropped / double(rounds) - p), normalTwoSidedQuantile(1e-3) * se);
+        }
+    }
 }
 
 // The original grid keeps the last writer, the same photon every time: the uniformity test fails everywhere.
@@ -404,6 +470,67 @@ TEST(PhotonSearch, StatsCountBytesAndCells) {
         if (kd.nodes[i].isLeaf()) inLeaves += kd.nodes[i].meta >> 2;
     EXPECT_EQ(inLeaves, finite);
     EXPECT_GT(s.stats().buildSeconds, 0.0);
+}
+
+// The device-resident build (kernels of the mapping back end: path-order compaction, then the full grid by
+// count, scan, scatter and sort) run on the CPU back end equals the host build (PathOrderedCache and
+// PhotonSearch) bit for bit: cache, positions, path starts, cell ends and indices, and the statistics.
+// On CUDA the same kernels run through GpuMappingBackend (not run here: no GPU).
+TEST(PhotonSearch, ResidentCacheAndGridEqualTheHostBuildBitForBit) {
+    struct NoTracer {};
+    std::mt19937 g(5);
+    const uint32_t paths = 500;
+    std::vector<uint32_t> pathVertices(2 * paths);
+    std::vector<LightVertex> staged;
+    std::vector<uint32_t> order(paths);
+    for (uint32_t i = 0; i < paths; ++i) order[i] = i;
+    std::shuffle(order.begin(), order.end(), g);  // lanes append paths in any order
+    for (uint32_t i : order) {
+        const uint32_t n = g() % 6;
+        pathVertices[2 * i] = n;
+        pathVertices[2 * i + 1] = uint32_t(staged.size());
+        for (uint32_t k = 0; k < n; ++k) {
+            LightVertex v{};
+            v.position = uniformPoint(g, -0.3f, 0.3f);
+            if (g() % 97 == 0) v.position.x = kInfinity;  // skipped by the grid, kept in the cache
+            v.pathLength = k + 1;
+            v.dVM = float(g() % 1000);
+            staged.push_back(v);
+        }
+    }
+    const uint64_t produced = staged.size();
+    VcmParams p;
+    p.useVM = true;
+    p.radius = kRadius;
+    for (uint64_t cap : {uint64_t(0), produced * 2 / 3}) {  // unlimited, and a cache that drops a third
+        uint64_t capHost = cap, capResident = cap;
+        BidirIterationStats hs, rs;
+        bidirmap::PathOrderedCache host;
+        PhotonSearch search;
+        const uint64_t stored = host.build({staged.data(), pathVertices.data(), paths, produced, 0}, capHost, p,
+                                           {PhotonGridType::Full, PhotonQueryMode::While}, search, hs);
+        CpuMappingBackend b;
+        bidirmap::ResidentCache<CpuMappingBackend> res;
+        ASSERT_EQ(res.build(b, NoTracer{}, staged.data(), pathVertices.data(), paths, produced, capResident, p,
+                            {PhotonGridType::Full, PhotonQueryMode::While}, rs),
+                  stored);
+        EXPECT_EQ(capResident, capHost);
+        EXPECT_EQ(rs.lightVertices, hs.lightVertices);
+        EXPECT_EQ(rs.droppedVertices, hs.droppedVertices);
+        EXPECT_EQ(rs.gridBytes, hs.gridBytes);
+        EXPECT_EQ(0, std::memcmp(res.cache.data(), host.cache.data(), stored * sizeof(LightVertex)));
+        EXPECT_EQ(0, std::memcmp(res.positions.data(), host.positions.data(), stored * sizeof(Vec3)));
+        EXPECT_EQ(std::vector<uint32_t>(res.pathStart.data(), res.pathStart.data() + paths + 1), host.pathStart);
+        const HashGridView& hg = search.view().grid;
+        const HashGridView& rg = res.fullGrid;
+        ASSERT_EQ(rg.tableSize, hg.tableSize);
+        ASSERT_EQ(rg.indexCount, hg.indexCount);
+        EXPECT_EQ(rg.invCellSize, hg.invCellSize);
+        EXPECT_EQ(std::vector<uint32_t>(rg.cells, rg.cells + rg.tableSize),
+                  std::vector<uint32_t>(hg.cells, hg.cells + hg.tableSize));
+        EXPECT_EQ(std::vector<uint32_t>(rg.indices, rg.indices + rg.indexCount),
+                  std::vector<uint32_t>(hg.indices, hg.indices + hg.indexCount));
+    }
 }
 
 // A relocated view (here: copies in other host vectors, as a device upload would make) answers the same.

@@ -1,78 +1,65 @@
-// Thesis Figure 4.8: on a Cornell box with albedo-0.99 walls, PPM with the
-// original stochastic hash grid (one photon per cell, the last writer stays;
-// photons of longer paths arrive last on a GPU) is biased, while the
-// rectified grid (reservoir sampling) estimates exactly what the full grid
-// does. Paired comparisons: the same seed gives the same light and camera
-// paths with every grid, so the per-seed difference has expectation zero
-// for an unbiased grid; its standard error comes from the spread over seeds.
+// Thesis Figure 4.8: on the Cornell box with albedo-0.99 walls (built-in
+// albedo-box), PPM with the original stochastic hash grid (one photon per
+// cell, the last writer stays; photons of longer paths arrive last on a GPU)
+// is biased, while the rectified grid (reservoir sampling) estimates exactly
+// what the full grid does. The paired measurement is measureGridBias
+// (render/driver/photon_grid_bias.h), which `raylab experiment figure-4.8`
+// runs too.
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <string>
-#include <vector>
 
 #include "core/log.h"
+#include "render/catalog.h"
 #include "render/driver/driver.h"
+#include "render/driver/photon_grid_bias.h"
 #include "scene/scene_loader.h"
 #include "stats_util.h"
 
 namespace rl {
 namespace {
 
-Scene whiteBox() {
-    Scene s = loadScene("smallvcm:1");
-    for (Material& m : s.materials)
-        if (m.type == BsdfType::Diffuse && maxComponent(m.diffuse) > 0.f)
-            m.diffuse = Vec3(0.99f);
-        else if (m.type == BsdfType::Phong)
-            m = Material{BsdfType::Diffuse, m.distribution, -1, 1, 0, Vec3(0.99f)};
-    s.camera.width = s.camera.height = 32;
-    return s;
-}
-
-double imageMean(const Image& img) {
-    double sum = 0;
-    for (float v : img.rgb) sum += v;
-    return sum / img.rgb.size();
-}
-
-struct PairedDifference {
-    double mean = 0, standardError = 0;
-};
-
-PairedDifference pairedDifference(const Scene& s, const std::string& grid, int seeds, uint32_t iterations) {
-    std::vector<double> d;
-    for (int seed = 1; seed <= seeds; ++seed) {
-        RenderSettings st;
-        st.algorithm = parseAlgorithm("ppm");
-        st.iterations = iterations;
-        st.seed = uint32_t(seed);
-        st.radius = 0.02f;  // many photons per cell, so the choice of one matters
-        st.photonGrid = parsePhotonGrid("full");
-        double full = imageMean(renderProgressive(s, st).image);
-        st.photonGrid = parsePhotonGrid(grid);
-        d.push_back(imageMean(renderProgressive(s, st).image) - full);
-    }
-    PairedDifference r;
-    for (double x : d) r.mean += x;
-    r.mean /= d.size();
-    double var = 0;
-    for (double x : d) var += (x - r.mean) * (x - r.mean);
-    r.standardError = std::sqrt(var / (d.size() - 1) / d.size());
-    return r;
-}
-
 TEST(StochasticHashGrid, RectifiedMatchesFullOriginalIsBiased) {
     warningsQuiet() = true;
-    Scene s = whiteBox();
-    const int seeds = 40;
-    PairedDifference rect = pairedDifference(s, "stochastic-rectified", seeds, 8);
-    PairedDifference orig = pairedDifference(s, "stochastic-original", seeds, 8);
+    Scene s = loadScene("albedo-box");
+    s.camera.width = s.camera.height = 32;
+    GridBiasOptions o;  // 40 seeds of 8 iterations, radius 0.02
+    GridBiasCurve rect = measureGridBias(s, PhotonGridType::StochasticRectified, o);
+    GridBiasCurve orig = measureGridBias(s, PhotonGridType::StochasticOriginal, o);
+    ASSERT_EQ(rect.relativeDifference.size(), o.iterations);
+    ASSERT_EQ(orig.relativeDifference.size(), o.iterations);
+    // Two-sided test at level 1e-3 that the rectified grid's difference is zero; the original's must be far
+    // outside (5 standard errors), so that the test cannot pass by a lack of power.
     double z = sidakThreshold(1e-3, 1);
-    EXPECT_LT(std::fabs(rect.mean), z * rect.standardError)
-        << "rectified - full = " << rect.mean << " +- " << rect.standardError;
-    EXPECT_GT(std::fabs(orig.mean), 5.0 * orig.standardError)
-        << "original - full = " << orig.mean << " +- " << orig.standardError;
+    EXPECT_LT(rect.zScore(), z) << "rectified - full = " << rect.relativeDifference.back() << " +- "
+                                << rect.standardError.back() << " (relative)";
+    EXPECT_GT(orig.zScore(), 5.0) << "original - full = " << orig.relativeDifference.back() << " +- "
+                                  << orig.standardError.back() << " (relative)";
+}
+
+// The stochastic grids are filled while the photons are traced, so on several threads the kept photons
+// depend on the threads' timing; with --threads 1 the arrival order is fixed and two renders are bit-equal,
+// for the reference (ppm) and its mapping (ppm over the CPU back end, lock-step lanes).
+TEST(StochasticHashGrid, OneThreadRendersAreBitEqual) {
+    warningsQuiet() = true;
+    Scene s = loadScene("albedo-box");
+    s.camera.width = s.camera.height = 24;
+    for (PhotonGridType grid : {PhotonGridType::StochasticRectified, PhotonGridType::StochasticOriginal})
+        for (Mapping m : {Mapping::None, Mapping::Ppm}) {
+            RenderSettings st;
+            st.algorithm = Algorithm::Ppm;
+            st.mapping.id = m;
+            st.iterations = 2;
+            st.threads = 1;
+            st.radius = 0.02f;
+            st.photonGrid = grid;
+            const RenderResult a = renderProgressive(s, st), b = renderProgressive(s, st);
+            ASSERT_EQ(a.image.rgb.size(), b.image.rgb.size());
+            EXPECT_TRUE(a.image.rgb == b.image.rgb) << nameOf(grid) << " " << nameOf(m);
+            double sum = 0;
+            for (float v : a.image.rgb) sum += v;
+            EXPECT_GT(sum, 0.0);
+        }
 }
 
 }  // namespace

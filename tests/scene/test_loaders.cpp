@@ -225,7 +225,7 @@ TEST(Builtin, FurnaceEmitsInward) {
     EXPECT_TRUE(near3(loadScene("furnace").materials[0].diffuse, Vec3(0.5f)));
     EXPECT_FALSE(errorOf([] { loadScene("furnace:1.5"); }).empty());
     EXPECT_FALSE(errorOf([] { loadScene("furnace:x"); }).empty());
-    EXPECT_EQ(builtinScenes().size(), 5u);
+    EXPECT_EQ(builtinScenes().size(), 6u);  // smallvcm:0-3, furnace, albedo-box
 }
 
 // ---------------------------------------------------------------- OBJ

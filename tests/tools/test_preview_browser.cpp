@@ -6,39 +6,16 @@
 #include <cstdio>
 #include <regex>
 
+#include "chromium.h"
 #include "test_preview_util.h"
 
 namespace {
 
 using namespace preview_test;
-
-const char* kChromium = "/usr/bin/chromium";
-
-// The DOM after the page ran `virtualMs` of (virtual) time; Chromium's own log goes to /dev/null.
-std::string dumpDom(const std::string& url, const std::filesystem::path& profile, int virtualMs) {
-    // --no-sandbox: the tests run as root, where Chromium's sandbox refuses to start.
-    const std::string cmd = std::string("timeout 25 ") + kChromium +
-                            " --headless --no-sandbox --disable-gpu --disable-dev-shm-usage --no-first-run"
-                            " --user-data-dir=" +
-                            profile.string() + " --virtual-time-budget=" + std::to_string(virtualMs) + " --dump-dom " +
-                            url + " 2>/dev/null";
-    std::string dom;
-    FILE* p = popen(cmd.c_str(), "r");
-    if (!p) return dom;
-    char buf[4096];
-    while (size_t n = fread(buf, 1, sizeof buf, p)) dom.append(buf, n);
-    pclose(p);
-    return dom;
-}
-
-std::string attribute(const std::string& dom, const std::string& element, const std::string& name) {
-    std::smatch m;
-    const std::regex tag("<" + element + "[^>]*\\s" + name + "=\"([^\"]*)\"");
-    return std::regex_search(dom, m, tag) ? m[1].str() : "";
-}
+using namespace chromium_test;
 
 TEST(PreviewBrowser, PageShowsTheRunningRender) {
-    if (access(kChromium, X_OK) != 0) GTEST_SKIP() << kChromium << " not installed";
+    if (!chromiumAvailable()) GTEST_SKIP() << kChromium << " not installed";
     const auto dir = tempDir("browser");
     // Long enough to outlast Chromium's start on a busy machine; SIGINT ends it once the page was read.
     RaylabProcess raylab("render smallvcm:1 --size 64x48 --time 60 --threads 1 --quiet --preview 0 -o " +

@@ -74,6 +74,8 @@ VcmParams bidirBaseParams(const SceneView& v, const RenderSettings& st, uint32_t
     base.heuristic = st.heuristic;
     base.maxDepth = maxDepth;
     base.seed = st.seed;
+    base.sampler = st.sampler;
+    base.lightSelect = st.lightSelect;
     base.numLightPaths = float(v.camera.width) * float(v.camera.height);
     base.pixelsPerUnitArea = base.numLightPaths / v.camera.imagePlaneArea();
     switch (base.mode) {
@@ -170,7 +172,6 @@ struct BidirIntegrator : Integrator {
     std::vector<ChunkOutput> chunks;
     std::vector<LightVertex> cache;
     std::vector<Vec3> positions;
-    std::vector<uint32_t> arrival;  // path length per light vertex: the original stochastic grid's write order
     std::vector<uint32_t> pathStart;
     PhotonSearch grid;
     PhotonGridType gridType = PhotonGridType::Full;
@@ -187,6 +188,7 @@ struct BidirIntegrator : Integrator {
         alpha = st.alpha;
         chunks.resize((size_t(width) * height + kChunk - 1) / kChunk);
         if (base.lvc) prepareCache();
+        if (base.useVM && isStochastic(gridType)) checkPhotonKeys(uint64_t(width) * height, base.maxDepth + 1);
     }
 
     // Thesis Algorithm LVC-BPT, preparation: the average number of stored vertices per light path.
@@ -234,6 +236,12 @@ struct BidirIntegrator : Integrator {
         // Light pass.
         auto t0 = Clock::now();
         const uint32_t perPath = p.maxDepth + 1;
+        // A stochastic grid is filled while the photons are traced (thesis 4.5.2; stochastic_grid.h).
+        const bool stochastic = p.useVM && isStochastic(gridType);
+        const StochasticGridWriter photonGrid =
+            stochastic ? grid.beginStochastic(gridType, queryMode, p.radius, stochasticTableSize(numPaths), p.seed, it,
+                                              perPath)
+                       : StochasticGridWriter{};
         parallelFor(int64_t(chunks.size()), [&](int64_t ci) {
             ChunkOutput& co = chunks[size_t(ci)];
             co.vertices.clear();
@@ -246,6 +254,7 @@ struct BidirIntegrator : Integrator {
             for (uint32_t i = b; i < e; ++i) {
                 uint32_t n = traceLightPath(view, tracer, p, i, it, tmp.data(), perPath, co.counters, splat);
                 n = std::min(n, perPath);
+                for (uint32_t k = 0; k < n; ++k) photonGrid.insert(tmp[k].position, i * perPath + k);
                 co.vertices.insert(co.vertices.end(), tmp.begin(), tmp.begin() + n);
                 co.pathCounts.push_back(n);
             }
@@ -277,7 +286,6 @@ struct BidirIntegrator : Integrator {
         is.droppedVertices = produced - stored;
         cache.resize(stored);
         positions.resize(stored);
-        arrival.resize(stored);
         pathStart.resize(size_t(numPaths) + 1);
         parallelFor(int64_t(chunks.size()), [&](int64_t ci) {
             const ChunkOutput& co = chunks[size_t(ci)];
@@ -285,7 +293,6 @@ struct BidirIntegrator : Integrator {
             for (size_t k = 0; k < co.vertices.size() && o + k < stored; ++k) {
                 cache[o + k] = co.vertices[k];
                 positions[o + k] = co.vertices[k].position;
-                arrival[o + k] = co.vertices[k].pathLength;
             }
             uint32_t first = uint32_t(ci) * kChunk;
             for (size_t k = 0; k < co.pathCounts.size(); ++k) {
@@ -296,8 +303,10 @@ struct BidirIntegrator : Integrator {
         pathStart[numPaths] = uint32_t(stored);
         if (is.droppedVertices)
             capacity = lightCacheCapacity(double(produced), sizeof(LightVertex), true);  // grow, never drop silently
-        grid.setArrivalKeys(arrival.data());
-        if (p.useVM) grid.build(gridType, queryMode, positions.data(), uint32_t(stored), p.radius, p.seed, it);
+        if (stochastic)
+            grid.finishStochastic(pathStart.data());
+        else if (p.useVM)
+            grid.build(gridType, queryMode, positions.data(), uint32_t(stored), p.radius, p.seed, it);
         is.buildSeconds = since(t0);
         is.lightVertexBytes = stored * sizeof(LightVertex);
         is.photonBytes = p.useVM ? stored * sizeof(Vec3) : 0;

@@ -15,8 +15,10 @@ namespace rl {
 RL_HD inline Ray startCameraPath(const SceneView& s, const VcmParams& p, Sampler& rng, uint32_t pixel,
                                  SubpathState& st) {
     const uint32_t width = uint32_t(s.camera.width);
-    Ray ray = cameraRay(s, rng, pixel % width, pixel / width);
+    float filterWeight = 1.f;
+    Ray ray = cameraRay(s, rng, pixel % width, pixel / width, &filterWeight);
     st = SubpathState();
+    st.throughput = Vec3(filterWeight);  // the pixel filter's weight (1 for box and tent)
     st.dVCM = p.mis(p.numLightPaths / cameraPdfW(p, dot(s.camera.forward, ray.dir)));
     return ray;
 }
@@ -36,7 +38,6 @@ template <class Tracer>
 RL_HD CameraArrival arriveAtCameraVertex(const SceneView& s, const Tracer& tracer, const VcmParams& p, const Ray& ray,
                                          SubpathState& st, bool withEmission, Vec3& emitted, CameraVertex& v,
                                          BidirCounters& c) {
-    const float pick = lightSelectionPdf(s);
     Hit hit;
     ++c.rays;
     Vec3 dir = normalize(ray.dir);
@@ -44,6 +45,7 @@ RL_HD CameraArrival arriveAtCameraVertex(const SceneView& s, const Tracer& trace
         for (uint32_t i = 0; withEmission && i < s.numBackgroundLights; ++i) {
             float directPdfW = 0.f, emissionPdfW = 0.f;
             Vec3 le = backgroundRadiance(s, s.lights[s.backgroundLights[i]], dir, &directPdfW, &emissionPdfW);
+            const float pick = lightSelectionPdf(s, p.lightSelect, s.backgroundLights[i]);
             if (!isBlack(le)) emitted += st.throughput * le * misCameraHit(p, st, directPdfW, emissionPdfW, pick);
         }
         return CameraArrival::Missed;
@@ -59,6 +61,7 @@ RL_HD CameraArrival arriveAtCameraVertex(const SceneView& s, const Tracer& trace
         float directPdfA = 0.f, emissionPdfW = 0.f;
         Vec3 le =
             areaLightRadiance(s, s.lights[sh.light], sh.position, ray.dir, &directPdfA, &emissionPdfW, &ray.origin);
+        const float pick = lightSelectionPdf(s, p.lightSelect, uint32_t(sh.light));
         if (!isBlack(le)) emitted += st.throughput * le * misCameraHit(p, st, directPdfA, emissionPdfW, pick);
     }
     if (st.pathLength >= p.maxDepth) return CameraArrival::Ended;

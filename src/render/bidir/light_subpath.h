@@ -19,7 +19,7 @@ struct CameraProjection {
 };
 
 RL_HD inline bool projectToCamera(const SceneView& s, const VcmParams& p, const Vec3& x, CameraProjection& cp) {
-    if (!s.camera.rasterize(x, cp.raster)) return false;
+    if (!s.camera.rasterize(x, cp.raster, s.camera.filter.margin())) return false;
     Vec3 d = s.camera.position - x;
     cp.dist2 = lengthSquared(d);
     cp.dist = sqrtf(cp.dist2);
@@ -30,6 +30,34 @@ RL_HD inline bool projectToCamera(const SceneView& s, const VcmParams& p, const 
     cp.imageToSolidAngle = cameraPdfW(p, cosAtCamera);
     return true;
 }
+
+// Adds a film sample at raster point r to the pixels of the pixel filter's support, each with the filter's
+// weight f(r - c_p) / integral f (core/filter.h), so that light tracing reconstructs the image the camera
+// paths' filter importance sampling does. The unit box: the one pixel r falls in, with weight 1.
+template <class Splat>
+RL_HD void splatFiltered(const Camera& cam, const Vec2& r, const Vec3& value, Splat& splat) {
+    const PixelFilter& f = cam.filter;
+    if (f.isUnitBox()) {
+        uint32_t px = uint32_t(r.x), py = uint32_t(r.y);
+        if (px >= uint32_t(cam.width) || py >= uint32_t(cam.height)) return;
+        splat(py * uint32_t(cam.width) + px, value);
+        return;
+    }
+    // Pixel i's centre is i + 0.5: the pixels with |r - i - 0.5| < radius.
+    int x0 = int(floorf(r.x - 0.5f - f.radius)) + 1, x1 = int(floorf(r.x - 0.5f + f.radius));
+    int y0 = int(floorf(r.y - 0.5f - f.radius)) + 1, y1 = int(floorf(r.y - 0.5f + f.radius));
+    x0 = x0 < 0 ? 0 : x0, y0 = y0 < 0 ? 0 : y0;
+    x1 = x1 >= cam.width ? cam.width - 1 : x1, y1 = y1 >= cam.height ? cam.height - 1 : y1;
+    for (int y = y0; y <= y1; ++y) {
+        const float wy = f.splatWeight1(r.y, float(y) + 0.5f);
+        if (wy == 0.f) continue;
+        for (int x = x0; x <= x1; ++x) {
+            const float w = wy * f.splatWeight1(r.x, float(x) + 0.5f);
+            if (w != 0.f) splat(uint32_t(y) * uint32_t(cam.width) + uint32_t(x), value * w);
+        }
+    }
+}
+
 // Splats the connection of a point (already weighted throughput x BSDF term) to the camera at its projection.
 template <class Tracer, class Splat>
 RL_HD void splatToCamera(const SceneView& s, const Tracer& tracer, const Vec3& x, const Vec3& ng, const Vec3& value,
@@ -38,9 +66,7 @@ RL_HD void splatToCamera(const SceneView& s, const Tracer& tracer, const Vec3& x
     Ray shadow = spawnShadowRay(x, ng, cp.dirToCam, cp.dist);
     ++c.shadowRays;
     if (tracer.occluded(shadow)) return;
-    uint32_t px = uint32_t(cp.raster.x), py = uint32_t(cp.raster.y);
-    if (px >= uint32_t(s.camera.width) || py >= uint32_t(s.camera.height)) return;
-    splat(py * uint32_t(s.camera.width) + px, value);
+    splatFiltered(s.camera, cp.raster, value, splat);
 }
 
 // One sub-path between two steps: the ray to trace next (its segment is st.pathLength).
@@ -58,11 +84,13 @@ struct SubpathStep {
 RL_HD inline bool startLightSubpath(const SceneView& s, const VcmParams& p, uint32_t key, uint32_t index,
                                     uint32_t iteration, SubpathStep& L, EmissionSample* emission = nullptr) {
     if (s.numLights == 0) return false;
-    Sampler rng(key, iteration, index);
-    const float pick = lightSelectionPdf(s);
-    L.light = selectLight(s, rng.next());
+    Sampler rng(key, iteration, index, 0, p.sampler);
+    L.light = selectLight(s, p.lightSelect, rng.next());
+    const float pick = lightSelectionPdf(s, p.lightSelect, L.light);
     const Light& light = s.lights[L.light];
-    float u0 = rng.next(), u1 = rng.next(), u2 = rng.next(), u3 = rng.next();
+    float u0, u1, u2, u3;
+    rng.next2D(u0, u1);
+    rng.next2D(u2, u3);
     EmissionSample es;
     if (!emitLight(s, light, u0, u1, u2, u3, es)) return false;
     if (emission) *emission = es;
@@ -96,7 +124,7 @@ template <class Tracer, class Splat>
 RL_HD bool extendLightSubpath(const SceneView& s, const Tracer& tracer, const VcmParams& p, uint32_t iteration,
                               SubpathStep& L, LightVertex& v, bool& stored, BidirCounters& c, Splat* splat) {
     stored = false;
-    Sampler rng(L.key, iteration, L.index, L.dimension);
+    Sampler rng(L.key, iteration, L.index, L.dimension, p.sampler);
     const Light& light = s.lights[L.light];
     SubpathState& st = L.st;
     Hit hit;
@@ -110,7 +138,8 @@ RL_HD bool extendLightSubpath(const SceneView& s, const Tracer& tracer, const Vc
     VertexBsdf b = makeVertexBsdf(mat, kd, sh.shadingNormal, sh.geometricNormal, -dir, TransportMode::Importance);
     if ((dot(b.woWorld, sh.geometricNormal) > 0.f) != (b.wo.z > 0.f)) return false;
     if (st.pathLength == 1 && light.type == LightType::Sphere) {
-        float truePdfA = areaLightDirectPdfA(light, L.origin, sh.position) * lightSelectionPdf(s);
+        float truePdfA =
+            areaLightDirectPdfA(light, L.origin, sh.position) * lightSelectionPdf(s, p.lightSelect, L.light);
         st.dVCM *= p.mis(truePdfA / L.directPdfA);
     }
     misAtArrival(p, st, dist * dist, fabsf(dot(dir, sh.geometricNormal)), st.pathLength > 1 || !isInfiniteLight(light));

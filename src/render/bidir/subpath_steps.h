@@ -18,7 +18,7 @@ namespace rl {
 // Camera sub-path start for pixel `index`.
 RL_HD inline void startCameraSubpath(const SceneView& s, const VcmParams& p, uint32_t key, uint32_t index,
                                      uint32_t iteration, SubpathStep& C) {
-    Sampler rng(key, iteration, index);
+    Sampler rng(key, iteration, index, 0, p.sampler);
     C.ray = startCameraPath(s, p, rng, index, C.st);
     C.key = key;
     C.index = index;
@@ -41,7 +41,7 @@ RL_HD bool extendCameraSubpath(const SceneView& s, const Tracer& tracer, const V
     LightVertex& v = out.vertex;
     bool& eligible = out.eligible;
     eligible = false;
-    Sampler rng(C.key, iteration, C.index, C.dimension);
+    Sampler rng(C.key, iteration, C.index, C.dimension, p.sampler);
     SubpathState& st = C.st;
     CameraVertex cv;
     if (arriveAtCameraVertex(s, tracer, p, C.ray, st, unidirectional, radiance, cv, c) != CameraArrival::AtVertex)

@@ -58,10 +58,12 @@ RL_HD Vec3 connectVertices(const SceneView& s, const Tracer& tracer, const VcmPa
 // contribution (black: no shadow ray) and its shadow ray.
 RL_HD inline Vec3 neeContribution(const SceneView& s, const VcmParams& p, const VertexBsdf& b, const Vec3& x,
                                   const SubpathState& st, Sampler& rng, BidirCounters& c, Ray& shadow) {
-    float uL = rng.next(), u0 = rng.next(), u1 = rng.next();
+    float uL = rng.next(), u0, u1;
+    rng.next2D(u0, u1);
     if (s.numLights == 0) return Vec3(0.f);
-    const float pick = lightSelectionPdf(s);
-    const Light& light = s.lights[selectLight(s, uL)];
+    const uint32_t li = selectLight(s, p.lightSelect, uL);
+    const float pick = lightSelectionPdf(s, p.lightSelect, li);
+    const Light& light = s.lights[li];
     IlluminationSample ls;
     if (!illuminateLight(s, light, x, u0, u1, ls)) return Vec3(0.f);
     VertexEval e;
@@ -92,12 +94,14 @@ RL_HD Vec3 directIllumination(const SceneView& s, const Tracer& tracer, const Vc
 // sppm: light from delta lights through the glossy part of a split vertex. A continued camera path can never
 // hit a delta light, so this is the only technique for it (weight 1); other lights are found by the path.
 template <class Tracer>
-RL_HD Vec3 deltaLightIllumination(const SceneView& s, const Tracer& tracer, const VertexBsdf& b, const Vec3& x,
-                                  Sampler& rng, BidirCounters& c) {
-    float uL = rng.next(), u0 = rng.next(), u1 = rng.next();
+RL_HD Vec3 deltaLightIllumination(const SceneView& s, const Tracer& tracer, const VcmParams& p, const VertexBsdf& b,
+                                  const Vec3& x, Sampler& rng, BidirCounters& c) {
+    float uL = rng.next(), u0, u1;
+    rng.next2D(u0, u1);
     if (s.numLights == 0) return Vec3(0.f);
-    const float pick = lightSelectionPdf(s);
-    const Light& light = s.lights[selectLight(s, uL)];
+    const uint32_t li = selectLight(s, p.lightSelect, uL);
+    const float pick = lightSelectionPdf(s, p.lightSelect, li);
+    const Light& light = s.lights[li];
     IlluminationSample ls;
     if (!isDeltaLight(light) || !illuminateLight(s, light, x, u0, u1, ls)) return Vec3(0.f);
     VertexEval e;
@@ -123,83 +127,119 @@ RL_HD inline bool splitDiffuseGlossy(const Material& m, const Vec3& kd, Material
     return true;
 }
 
-// One camera path for pixel (px, py), over the camera sub-path's steps (camera_subpath.h). `query(p, r, positions,
-// visit(idx, weight))`: the photon search.
-template <class Tracer, class Query>
-RL_HD Vec3 traceCameraPath(const SceneView& s, const Tracer& tracer, const VcmParams& p, uint32_t px, uint32_t py,
-                           uint32_t iteration, const LightVertexSet& lv, const Query& query, BidirCounters& c) {
-    const uint32_t pixel = py * uint32_t(s.camera.width) + px;
-    Sampler rng(cameraKey(p), iteration, pixel);
+// traceCameraPath's state between two vertices: the per-vertex loops of the single-kernel mappings
+// (mapping/bidir/bidir_sk.h) keep one per lane; the sampler is re-keyed from `dimension` at each vertex.
+struct CameraWalk {
+    Ray ray;
     SubpathState st;
-    Ray ray = startCameraPath(s, p, rng, pixel, st);
+    Vec3 color{0.f};
+    uint32_t pixel = 0, dimension = 0;
+};
+
+// The camera ray of pixel `pixel` (the first segment, st.pathLength = 1).
+RL_HD inline CameraWalk startCameraWalk(const SceneView& s, const VcmParams& p, uint32_t pixel, uint32_t iteration) {
+    CameraWalk w;
+    w.pixel = pixel;
+    Sampler rng(cameraKey(p), iteration, pixel, 0, p.sampler);
+    w.ray = startCameraPath(s, p, rng, pixel, w.st);
+    w.st.pathLength = 1;
+    w.dimension = rng.dimension;
+    return w;
+}
+
+// One vertex of the camera path: trace, emission, next-event estimation, connections (own light path or
+// cache), merging, BSDF sampling. False when the path ends here. `query(p, r, positions, visit(idx,
+// weight))`: the photon search.
+template <class Tracer, class Query>
+RL_HD bool cameraWalkVertex(const SceneView& s, const Tracer& tracer, const VcmParams& p, uint32_t iteration,
+                            const LightVertexSet& lv, const Query& query, CameraWalk& walk, BidirCounters& c) {
+    Sampler rng(cameraKey(p), iteration, walk.pixel, walk.dimension, p.sampler);
+    SubpathState& st = walk.st;
+    Vec3& color = walk.color;
+    Ray& ray = walk.ray;
+    const uint32_t pixel = walk.pixel;
     const bool sppm = p.mode == BidirMode::Sppm;
-    Vec3 color(0.f);
-    for (st.pathLength = 1;; ++st.pathLength) {
-        CameraVertex cv;
-        if (arriveAtCameraVertex(s, tracer, p, ray, st, true, color, cv, c) != CameraArrival::AtVertex) break;
-        const SurfaceHit& sh = cv.sh;
-        const VertexBsdf& b = cv.b;
-        const Material& mat = *b.mat;
-        const Vec3& kd = b.kd;
-        bool nonDelta = !isPurelySpecular(mat);
-        if (nonDelta && p.useVC) {
-            color += st.throughput * directIllumination(s, tracer, p, b, sh.position, st, rng, c);
-            if (!p.lvc) {
-                for (uint32_t i = lv.pathBegin(pixel); i < lv.pathEnd(pixel); ++i) {
-                    const LightVertex& v = lv.vertices[i];
-                    if (v.pathLength + st.pathLength + 1 > p.maxDepth) continue;
-                    color += st.throughput * connectVertices(s, tracer, p, b, sh.position, st, v, c);
-                }
-            } else if (lv.count > 0) {
-                Vec3 sum(0.f);
-                for (uint32_t k = 0; k < p.lvcConnections; ++k) {
-                    uint32_t i = uint32_t(minf(float(lv.count - 1), floorf(rng.next() * float(lv.count))));
-                    const LightVertex& v = lv.vertices[i];
-                    if (v.pathLength + st.pathLength + 1 > p.maxDepth) continue;
-                    sum += connectVertices(s, tracer, p, b, sh.position, st, v, c);
-                }
-                color += st.throughput * sum * p.lvcScale;
+    CameraVertex cv;
+    if (arriveAtCameraVertex(s, tracer, p, ray, st, true, color, cv, c) != CameraArrival::AtVertex) return false;
+    const SurfaceHit& sh = cv.sh;
+    const VertexBsdf& b = cv.b;
+    const Material& mat = *b.mat;
+    const Vec3& kd = b.kd;
+    bool nonDelta = !isPurelySpecular(mat);
+    if (nonDelta && p.useVC) {
+        color += st.throughput * directIllumination(s, tracer, p, b, sh.position, st, rng, c);
+        if (!p.lvc) {
+            for (uint32_t i = lv.pathBegin(pixel); i < lv.pathEnd(pixel); ++i) {
+                const LightVertex& v = lv.vertices[i];
+                if (v.pathLength + st.pathLength + 1 > p.maxDepth) continue;
+                color += st.throughput * connectVertices(s, tracer, p, b, sh.position, st, v, c);
             }
-        }
-        Material diffusePart, glossyPart;
-        bool split = sppm && nonDelta && splitDiffuseGlossy(mat, kd, diffusePart, glossyPart);
-        if (nonDelta && p.useVM) {
-            VertexBsdf mb = split ? makeVertexBsdf(diffusePart, kd, b.ns, b.ng, b.woWorld, TransportMode::Radiance) : b;
-            const bool weighted = p.mode == BidirMode::Vcm || p.mode == BidirMode::Pbpm;
+        } else if (lv.count > 0) {
             Vec3 sum(0.f);
-            uint32_t merges = 0;
-            query.query(sh.position, p.radius, lv.positions, [&](uint32_t idx, float weight) {
-                const LightVertex& v = lv.vertices[idx];
-                if (v.pathLength + st.pathLength > p.maxDepth) return;
-                VertexEval e;
-                if (!evalVertex(mb, v.wo, e)) return;
-                // The merge kernel integrates over the disk: f without the cosine (it is in the light's flux).
-                Vec3 f = e.f * (1.f / fabsf(mb.frame.toLocal(v.wo).z));
-                float w = 1.f;
-                if (weighted) w = misMerge(p, st, v, e.pdfDir, e.pdfRev);
-                sum += f * v.throughput * (w * weight);
-                ++merges;
-            });
-            c.merges += merges;
-            color += st.throughput * sum * p.vmNormalization;
-            if (p.mode == BidirMode::Ppm || (sppm && !split)) break;
+            for (uint32_t k = 0; k < p.lvcConnections; ++k) {
+                uint32_t i = uint32_t(minf(float(lv.count - 1), floorf(rng.next() * float(lv.count))));
+                const LightVertex& v = lv.vertices[i];
+                if (v.pathLength + st.pathLength + 1 > p.maxDepth) continue;
+                sum += connectVertices(s, tracer, p, b, sh.position, st, v, c);
+            }
+            color += st.throughput * sum * p.lvcScale;
         }
-        Vec3 wi;
-        if (split) {
-            VertexBsdf gb = makeVertexBsdf(glossyPart, Vec3(0.f), b.ns, b.ng, b.woWorld, TransportMode::Radiance);
-            color += st.throughput * deltaLightIllumination(s, tracer, gb, sh.position, rng, c);
-            if (!scatter(p, gb, rng, st, wi)) break;
-            st.specularPath = true;  // sppm: emission after the glossy continuation is not counted elsewhere
-        } else if (!scatter(p, b, rng, st, wi)) {
-            break;
-        }
-        ray = spawnRay(sh.position, sh.geometricNormal, wi);
     }
-    if (!isFiniteVec(color)) {
+    Material diffusePart, glossyPart;
+    bool split = sppm && nonDelta && splitDiffuseGlossy(mat, kd, diffusePart, glossyPart);
+    if (nonDelta && p.useVM) {
+        VertexBsdf mb = split ? makeVertexBsdf(diffusePart, kd, b.ns, b.ng, b.woWorld, TransportMode::Radiance) : b;
+        const bool weighted = p.mode == BidirMode::Vcm || p.mode == BidirMode::Pbpm;
+        Vec3 sum(0.f);
+        uint32_t merges = 0;
+        query.query(sh.position, p.radius, lv.positions, [&](uint32_t idx, float weight) {
+            const LightVertex& v = lv.vertices[idx];
+            if (v.pathLength + st.pathLength > p.maxDepth) return;
+            VertexEval e;
+            if (!evalVertex(mb, v.wo, e)) return;
+            // The merge kernel integrates over the disk: f without the cosine (it is in the light's flux).
+            Vec3 f = e.f * (1.f / fabsf(mb.frame.toLocal(v.wo).z));
+            float w = 1.f;
+            if (weighted) w = misMerge(p, st, v, e.pdfDir, e.pdfRev);
+            sum += f * v.throughput * (w * weight);
+            ++merges;
+        });
+        c.merges += merges;
+        color += st.throughput * sum * p.vmNormalization;
+        if (p.mode == BidirMode::Ppm || (sppm && !split)) return false;
+    }
+    Vec3 wi;
+    if (split) {
+        VertexBsdf gb = makeVertexBsdf(glossyPart, Vec3(0.f), b.ns, b.ng, b.woWorld, TransportMode::Radiance);
+        color += st.throughput * deltaLightIllumination(s, tracer, p, gb, sh.position, rng, c);
+        if (!scatter(p, gb, rng, st, wi)) return false;
+        st.specularPath = true;  // sppm: emission after the glossy continuation is not counted elsewhere
+    } else if (!scatter(p, b, rng, st, wi)) {
+        return false;
+    }
+    ray = spawnRay(sh.position, sh.geometricNormal, wi);
+    ++st.pathLength;
+    walk.dimension = rng.dimension;
+    return true;
+}
+
+// The colour of a finished camera path (a non-finite one is dropped and counted).
+RL_HD inline Vec3 cameraWalkColor(const CameraWalk& walk, BidirCounters& c) {
+    if (!isFiniteVec(walk.color)) {
         ++c.dropped;
         return Vec3(0.f);
     }
-    return color;
+    return walk.color;
+}
+
+// One camera path for pixel (px, py), vertex by vertex (cameraWalkVertex).
+template <class Tracer, class Query>
+RL_HD Vec3 traceCameraPath(const SceneView& s, const Tracer& tracer, const VcmParams& p, uint32_t px, uint32_t py,
+                           uint32_t iteration, const LightVertexSet& lv, const Query& query, BidirCounters& c) {
+    CameraWalk walk = startCameraWalk(s, p, py * uint32_t(s.camera.width) + px, iteration);
+    while (cameraWalkVertex(s, tracer, p, iteration, lv, query, walk, c)) {
+    }
+    return cameraWalkColor(walk, c);
 }
 
 }  // namespace rl

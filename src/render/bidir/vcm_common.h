@@ -22,6 +22,10 @@ struct VcmParams {
     MisHeuristic heuristic = MisHeuristic::Power;
     uint32_t maxDepth = 10;  // segments
     uint32_t seed = 0;
+    // Both sub-paths' Sampler (docs/render.md "Samplers") and the light selection, whose pdf enters every
+    // MIS weight (docs/lights.md "Light selection").
+    SamplerKind sampler = SamplerKind::Tea;
+    LightSelection lightSelect = LightSelection::Uniform;
     bool useVC = true, useVM = true;  // vertex connection (incl. NEE, splats), vertex merging
     bool lvc = false;                 // connections to uniformly chosen cache vertices instead of the own path
     float numLightPaths = 1.f;
@@ -142,7 +146,9 @@ RL_HD inline VertexBsdf vertexBsdfOf(const SceneView& s, const LightVertex& v) {
 // Russian roulette, BSDF sampling and the update of the running quantities for the next vertex (report
 // eqs. 34-37, vcm_mis.h); the rest of the update follows at the next vertex (misAtArrival).
 RL_HD inline bool scatter(const VcmParams& p, const VertexBsdf& b, Sampler& rng, SubpathState& st, Vec3& wiWorld) {
-    float uRr = rng.next(), u0 = rng.next(), u1 = rng.next(), u2 = rng.next();
+    float uRr = rng.next(), u0, u1;
+    rng.next2D(u0, u1);
+    float u2 = rng.next();
     if (uRr >= b.contProb) return false;
     BsdfSample bs;
     if (!sampleBsdf(*b.mat, b.kd, b.wo, u0, u1, u2, b.mode, bs)) return false;

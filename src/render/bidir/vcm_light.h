@@ -24,7 +24,7 @@ RL_HD uint32_t traceLightPath(const SceneView& s, const Tracer& tracer, const Vc
     if (lightTraceOnly && (light.type == LightType::Triangle || light.type == LightType::Sphere)) {
         CameraProjection cp;
         if (projectToCamera(s, p, es.position, cp)) {
-            const float pick = lightSelectionPdf(s);
+            const float pick = lightSelectionPdf(s, p.lightSelect, L.light);
             Vec3 le = areaLightRadiance(s, light, es.position, -cp.dirToCam, nullptr, nullptr);
             Vec3 n = light.type == LightType::Triangle ? light.normal : normalize(es.position - light.position);
             float invArea =

@@ -144,6 +144,10 @@ CheckpointIdentity checkpointIdentity(const Scene& scene, const RenderSettings& 
         {"--accel", cuda ? "bvh" : nameOf(st.accel)},  // the CUDA back end traces raylab's BVH only
         {"--max-depth", std::to_string(st.maxDepth)},
         {"--mis", nameOf(st.heuristic)},
+        {"--sampler", nameOf(st.sampler)},
+        {"--rr", st.rr ? nameOf(*st.rr) : "default"},
+        {"--rr-depth", std::to_string(st.rrDepth)},
+        {"--light-select", nameOf(st.lightSelect)},
         {"--seed", std::to_string(st.seed)},
         {"--radius", exactFloat(st.radius)},
         {"--alpha", exactFloat(st.alpha)},

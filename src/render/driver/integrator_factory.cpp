@@ -20,6 +20,13 @@ std::unique_ptr<Integrator> makeIntegrator(const Scene& scene, const RenderSetti
         case MappingFamily::Pt:
             return cuda ? makePtMappingIntegratorCuda(scene, st) : makePtMappingIntegratorCpu(scene, st);
         case MappingFamily::Bidir:
+            // Their light lanes keep one camera splat per vertex (bidir_sk.h); a wider filter's splats would
+            // overflow it and be lost, so the mappings that connect to the camera refuse it rather than bias.
+            if (!scene.camera.filter.isUnitBox() && info(st.mapping.id).algorithm != Algorithm::Ppm &&
+                info(st.mapping.id).algorithm != Algorithm::Sppm && info(st.mapping.id).algorithm != Algorithm::Pbpm)
+                throw std::invalid_argument(std::string("--mapping ") + nameOf(st.mapping.id) +
+                                            " renders with the box filter only: add --filter box (the filter is " +
+                                            nameOf(scene.camera.filter.type) + ")");
             return cuda ? makeBidirMappingIntegratorCuda(scene, st) : makeBidirMappingIntegratorCpu(scene, st);
         case MappingFamily::OwnBpt:
             return cuda ? makeOwnBptMappingIntegratorCuda(scene, st) : makeOwnBptMappingIntegratorCpu(scene, st);

@@ -1,6 +1,6 @@
 // The per-path kernel of the progressive path tracer (thesis 2.4.1 / 4.3):
 // next-event estimation combined with BSDF sampling by multiple importance
-// sampling, Russian roulette by albedo. One source for every back end: a
+// sampling, Russian roulette by albedo or throughput. One source for every back end: a
 // template over the ray caster, host and device code, no allocation.
 #pragma once
 
@@ -14,11 +14,30 @@ namespace rl {
 
 enum class MisHeuristic : uint32_t { Power, Balance };
 
+// Russian roulette (--rr, docs/render.md "Russian roulette"): Albedo continues from every vertex with
+// the BSDF's albedo toward wo (the thesis's and SmallVCM's rule); Throughput continues with
+// min(max component of the path throughput, 0.95) (Mitsuba 3's rule). Either starts at vertex rrDepth.
+enum class RouletteRule : uint32_t { Albedo, Throughput };
+constexpr float kThroughputRouletteCap = 0.95f;  // ends paths in albedo-1 enclosures
+
 struct PathTracerParams {
     uint32_t maxDepth = 1024;  // maximum number of path segments (camera to first hit is one)
     MisHeuristic heuristic = MisHeuristic::Power;
     uint32_t seed = 0;
+    SamplerKind sampler = SamplerKind::Tea;
+    RouletteRule rr = RouletteRule::Albedo;
+    uint32_t rrDepth = 1;  // the first vertex (1: the camera ray's hit) where roulette may end the path
+    LightSelection lightSelect = LightSelection::Uniform;
 };
+
+// The probability of continuing from a vertex at `depth` (segments so far) toward wo. It enters the
+// BSDF-sampling pdf of MIS: a function of the vertex and the path prefix, the same for both strategies.
+RL_HD inline float roulette(const PathTracerParams& p, uint32_t depth, const Vec3& throughput, float albedoProb) {
+    if (depth < p.rrDepth) return albedoProb > 0.f ? 1.f : 0.f;  // 0: wo cannot scatter (back side)
+    if (p.rr == RouletteRule::Albedo) return albedoProb;
+    // |throughput|: a Mitchell filter's negative lobes start paths with negative weights.
+    return albedoProb > 0.f ? minf(maxComponent(vabs(throughput)), kThroughputRouletteCap) : 0.f;
+}
 
 // Safety cap on the path length when the user sets none: roulette ends paths
 // long before it except in albedo-1 enclosures.
@@ -41,9 +60,9 @@ RL_HD inline float misWeight(MisHeuristic h, float pdfUsed, float pdfOther) {
 RL_HD inline Vec3 escapedRadiance(const SceneView& s, const PathTracerParams& p, const Vec3& dir, float lastPdfW,
                                   bool specular) {
     Vec3 sum(0.f);
-    float selectPdf = lightSelectionPdf(s);
     for (uint32_t i = 0; i < s.numBackgroundLights; ++i) {
         float directPdfW = 0.f, emissionPdfW = 0.f;
+        float selectPdf = lightSelectionPdf(s, p.lightSelect, s.backgroundLights[i]);
         Vec3 le = backgroundRadiance(s, s.lights[s.backgroundLights[i]], dir, &directPdfW, &emissionPdfW);
         if (isBlack(le)) continue;
         float w = specular ? 1.f : misWeight(p.heuristic, lastPdfW, directPdfW * selectPdf);
@@ -55,7 +74,7 @@ RL_HD inline Vec3 escapedRadiance(const SceneView& s, const PathTracerParams& p,
 // The random numbers of one pixel in one iteration.
 RL_HD inline Sampler pixelSampler(const SceneView& s, const PathTracerParams& p, uint32_t px, uint32_t py,
                                   uint32_t iteration) {
-    return Sampler(p.seed, iteration, py * uint32_t(s.camera.width) + px);
+    return Sampler(p.seed, iteration, py * uint32_t(s.camera.width) + px, 0, p.sampler);
 }
 
 // The state a path carries from one vertex to the next: what tracePath keeps
@@ -82,7 +101,9 @@ struct ShadowQuery {
 // Step "Generate" (thesis NaivePTmk (a)): the camera ray; dimensions 0 and 1.
 RL_HD inline PathVertexState startPath(const SceneView& s, Sampler& rng, uint32_t px, uint32_t py) {
     PathVertexState st;
-    st.ray = cameraRay(s, rng, px, py);
+    float filterWeight = 1.f;
+    st.ray = cameraRay(s, rng, px, py, &filterWeight);
+    st.throughput = Vec3(filterWeight);  // the pixel filter's weight (1 for box and tent)
     st.dimension = rng.dimension;
     return st;
 }
@@ -99,7 +120,6 @@ RL_HD inline bool shadeVertex(const SceneView& s, const PathTracerParams& p, Pat
         st.radiance += st.throughput * escapedRadiance(s, p, ray.dir, st.lastPdfW, st.lastSpecular != 0);
         return false;
     }
-    const float selectPdf = lightSelectionPdf(s);
     SurfaceHit sh = computeSurfaceHit(s, ray, hit);
 
     // Emission found by BSDF sampling (or by the camera ray).
@@ -112,6 +132,7 @@ RL_HD inline bool shadeVertex(const SceneView& s, const PathTracerParams& p, Pat
             if (!st.lastSpecular) {
                 float dist2 = hit.t * hit.t * lengthSquared(ray.dir);
                 float cosLight = fabsf(dot(sh.geometricNormal, normalize(ray.dir)));
+                float selectPdf = lightSelectionPdf(s, p.lightSelect, uint32_t(sh.light));
                 float lightPdfW = directPdfA * selectPdf * dist2 / maxf(cosLight, 1e-12f);
                 w = misWeight(p.heuristic, st.lastPdfW, lightPdfW);
             }
@@ -129,12 +150,15 @@ RL_HD inline bool shadeVertex(const SceneView& s, const PathTracerParams& p, Pat
     // the geometry does; shading it would let the path cross the surface
     // (into closed meshes). Such grazing arrivals end the path.
     if ((dot(woWorld, sh.geometricNormal) > 0.f) != (wo.z > 0.f)) return false;
-    float contProb = continuationProbability(mat, kd, wo);
+    float contProb = roulette(p, st.depth, st.throughput, continuationProbability(mat, kd, wo));
 
-    // Next-event estimation: one light chosen uniformly.
-    float uLight = rng.next(), uL0 = rng.next(), uL1 = rng.next();
-    if (s.numLights > 0 && !isPurelySpecular(mat)) {
-        const Light& light = s.lights[selectLight(s, uLight)];
+    // Next-event estimation: one light chosen by the selection rule.
+    float uLight = rng.next(), uL0, uL1;
+    rng.next2D(uL0, uL1);
+    const uint32_t lightIndex = s.numLights > 0 ? selectLight(s, p.lightSelect, uLight) : 0u;
+    const float selectPdf = s.numLights > 0 ? lightSelectionPdf(s, p.lightSelect, lightIndex) : 0.f;
+    if (selectPdf > 0.f && !isPurelySpecular(mat)) {
+        const Light& light = s.lights[lightIndex];
         IlluminationSample ls;
         if (illuminateLight(s, light, sh.position, uL0, uL1, ls)) {
             Vec3 wi = frame.toLocal(ls.dirToLight);
@@ -152,9 +176,11 @@ RL_HD inline bool shadeVertex(const SceneView& s, const PathTracerParams& p, Pat
         }
     }
 
-    // Russian roulette by albedo, then continue by BSDF sampling.
+    // Russian roulette, then continue by BSDF sampling.
     if (rng.next() >= contProb) return false;
-    float u0 = rng.next(), u1 = rng.next(), u2 = rng.next();
+    float u0, u1;
+    rng.next2D(u0, u1);
+    float u2 = rng.next();
     BsdfSample bs;
     if (!sampleBsdf(mat, kd, wo, u0, u1, u2, TransportMode::Radiance, bs)) return false;
     if (!(bs.pdf > 0.f) || isBlack(bs.f)) return false;
@@ -206,12 +232,13 @@ RL_HD PathResult traceEyeLight(const SceneView& s, const Tracer& tracer, const P
                                uint32_t py, uint32_t iteration) {
     PathResult out;
     Sampler rng = pixelSampler(s, p, px, py, iteration);
-    Ray ray = cameraRay(s, rng, px, py);
+    float filterWeight = 1.f;
+    Ray ray = cameraRay(s, rng, px, py, &filterWeight);
     Hit hit;
     ++out.rays;
     if (tracer.intersect(ray, hit)) {
         SurfaceHit sh = computeSurfaceHit(s, ray, hit);
-        out.radiance = Vec3(fabsf(dot(sh.shadingNormal, ray.dir)));
+        out.radiance = Vec3(fabsf(dot(sh.shadingNormal, ray.dir)) * filterWeight);
     }
     return out;
 }

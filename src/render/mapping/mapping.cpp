@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/log.h"
 #include "render/mapping/path_state.h"
 
 namespace rl {
@@ -40,9 +41,15 @@ MappingConfig resolvePtMapping(const MappingConfig& c, uint64_t pixels, uint32_t
 uint32_t lanePool(const MappingConfig& c, uint64_t paths, double bytesPerLane, const std::string& what,
                   uint32_t defaultPool) {
     auto warps = [](uint64_t lanes) { return (lanes + kWarpSize - 1) / kWarpSize * kWarpSize; };
-    uint64_t pool = std::min<uint64_t>(c.poolSize ? c.poolSize : std::max(defaultPool, kWarpSize), warps(paths));
+    const uint64_t byDefault = std::min<uint64_t>(defaultPool, paths / kPathsPerDefaultLane);
+    uint64_t pool =
+        std::min<uint64_t>(c.poolSize ? c.poolSize : std::max<uint64_t>(byDefault, kWarpSize), warps(paths));
     pool = warps(pool);
-    if (pool * bytesPerLane <= kLaneMemoryBudgetBytes) return uint32_t(pool);
+    if (pool * bytesPerLane <= kLaneMemoryBudgetBytes) {
+        const std::string w = degenerateMappingWarning(c.id, pool, paths);
+        if (!w.empty()) warn(w);
+        return uint32_t(pool);
+    }
     char line[320];
     const double gib = double(1u << 30);
     if (c.poolSize || bytesPerLane * kWarpSize > kLaneMemoryBudgetBytes) {
@@ -54,6 +61,46 @@ uint32_t lanePool(const MappingConfig& c, uint64_t paths, double bytesPerLane, c
         throw std::invalid_argument(line);
     }
     return uint32_t(uint64_t(kLaneMemoryBudgetBytes / bytesPerLane) / kWarpSize * kWarpSize);
+}
+
+std::string degenerateMappingWarning(Mapping id, uint64_t pool, uint64_t paths) {
+    if (pool < paths) return "";
+    const char* into = nullptr;
+    switch (id) {
+        case Mapping::RegenerationMk:
+            into = "naive-mk with other kernels";
+            break;
+        case Mapping::RegenerationSk:
+            into = "naive-sk";
+            break;
+        case Mapping::StreamingMk:
+            into = "naive-mk with compaction";
+            break;
+        case Mapping::LvcBptSk:
+        case Mapping::VcmSk:
+        case Mapping::Ppm:
+        case Mapping::Sppm:
+        case Mapping::Pbpm:
+            into = "a lane per path (NaivePTsk's schedule)";
+            break;
+        case Mapping::LvcBptMk:
+        case Mapping::VcmMk:
+            into = "a slot per camera path (NaivePTmk's schedule)";
+            break;
+        case Mapping::StreamingBpt:
+        case Mapping::MultiBpt:
+            into = "a thread per path pair (no thread regenerated)";
+            break;
+        default:
+            return "";  // naive-mk, naive-sk, naive-bpt: no pool to regenerate
+    }
+    char line[400];
+    std::snprintf(line, sizeof line,
+                  "--pool-size: %llu lanes for %llu paths per frame, so no lane takes a second path and %s "
+                  "degenerates into %s; lower --pool-size%s",
+                  (unsigned long long)pool, (unsigned long long)paths, nameOf(id), into,
+                  info(id).family == MappingFamily::Pt ? " or raise --paths-per-frame" : " or enlarge the image");
+    return line;
 }
 
 static std::string bytes(double b) {

@@ -19,8 +19,14 @@ struct MappingConfig {
     Mapping id = Mapping::None;  // None: no mapping (the reference renderer)
     uint32_t kernels = 0;        // regeneration-mk: 1, 2 or 3; streaming-mk: 1 to 4 (0: 3, the thesis's pseudo-code)
     uint64_t pathsPerFrame = 0;  // 0: one path per pixel
-    uint32_t poolSize = 0;       // 0: the back end's resident lanes (lanePool), at most the paths per frame
+    uint32_t poolSize = 0;       // 0: the back end's resident lanes, at most a quarter of a frame (lanePool)
 };
+
+// The thesis runs its pooled mappings with many more paths per frame than threads in the pool (10^6 and
+// more paths, lines 3824-3851 and 4217, on GPUs of some 10^4 resident threads): that is what regeneration
+// and streaming are for. A default pool therefore holds at most 1 / kPathsPerDefaultLane of a frame's paths
+// (in whole warps), so that every lane takes new work several times a frame, even on small images.
+constexpr uint32_t kPathsPerDefaultLane = 4;
 
 // SIMT counters of one kernel, summed over its launches (perStep: by launch
 // index within the frame for multi-kernel mappings, by warp loop iteration for single-kernel ones).
@@ -63,12 +69,19 @@ constexpr double kLaneMemoryBudgetBytes = 2.0 * (1u << 30);
 constexpr double kFrameMemoryBudgetBytes = 4.0 * (1u << 30);
 
 // The lanes of a pooled mapping, the one rule for all of them: --pool-size (default `defaultPool`: the lanes
-// of the mapping's persistent kernel resident on the device, B::residentLanes; kDefaultPoolSize on the CPU), at
-// most `paths` rounded up to whole warps. The default shrinks, in whole warps, until bytesPerLane x lanes fits
-// kLaneMemoryBudgetBytes (the estimate does not depend on the pool); a --pool-size that does not fit, or a
-// lane that alone does not, is an error naming the options to change. `what` says what a lane holds.
+// of the mapping's persistent kernel resident on the device, B::residentLanes; kDefaultPoolSize on the CPU,
+// and at most paths / kPathsPerDefaultLane), at most `paths` (a frame's) rounded up to whole warps. The
+// default shrinks, in whole warps, until bytesPerLane x lanes fits kLaneMemoryBudgetBytes (the estimate does
+// not depend on the pool); a --pool-size that does not fit, or a lane that alone does not, is an error naming
+// the options to change. `what` says what a lane holds. Warns (degenerateMappingWarning) when the pool holds
+// every path of the frame.
 uint32_t lanePool(const MappingConfig& c, uint64_t paths, double bytesPerLane, const std::string& what,
                   uint32_t defaultPool = kDefaultPoolSize);
+
+// The warning for a pool of `pool` lanes or slots over frames of `paths` paths when no lane can take a second
+// path, so that a mapping's schedule degenerates into another's (regeneration-mk into naive-mk, ...); empty
+// when the schedule is intact or the mapping has no pool to regenerate (naive-mk, naive-sk, naive-bpt).
+std::string degenerateMappingWarning(Mapping id, uint64_t pool, uint64_t paths);
 
 // Human-readable SIMT table (one line per kernel, then memory).
 std::string formatMappingStats(const MappingStats& s);

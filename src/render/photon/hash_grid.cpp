@@ -1,5 +1,5 @@
-// Host builds of the hash grids (thesis Algorithm 1 and 4.5.2). The passes
-// run with TBB and std::atomic_ref counters, as a GPU runs them with atomicAdd.
+// Host build of the Full Hash Grid (thesis Algorithm 1). The passes run with
+// TBB and std::atomic_ref counters, as a GPU runs them with atomicAdd.
 #include "render/photon/hash_grid.h"
 
 #include <algorithm>
@@ -53,43 +53,6 @@ uint32_t buildFullHashGrid(const HashGridView& grid, const Vec3* positions, uint
         },
         1024);
     return stored;
-}
-
-uint32_t selectStochasticPhotons(bool rectified, uint32_t seed, uint32_t iteration,
-                                 const std::vector<uint32_t>& cellEnds, const std::vector<uint32_t>& indices,
-                                 std::vector<uint32_t>& counts, std::vector<uint32_t>& kept,
-                                 const uint32_t* arrivalKeys) {
-    size_t tableSize = cellEnds.size();
-    counts.resize(tableSize);
-    kept.resize(tableSize);
-    std::atomic<uint32_t> occupied{0};
-    parallelFor(
-        int64_t(tableSize),
-        [&](int64_t s) {
-            uint32_t begin = s ? cellEnds[s - 1] : 0u, end = cellEnds[s];
-            counts[s] = end - begin;
-            kept[s] = kInvalidId;
-            if (end == begin) return;
-            occupied.fetch_add(1u, std::memory_order_relaxed);
-            if (!rectified) {                      // Hachisuka and Jensen 2010: every photon writes, the last one stays
-                uint32_t last = indices[end - 1];  // indices within a cell are sorted
-                if (arrivalKeys)
-                    for (uint32_t k = begin; k < end; ++k)
-                        if (arrivalKeys[indices[k]] >= arrivalKeys[last]) last = indices[k];
-                kept[s] = last;
-                return;
-            }
-            // Algorithm R with photons arriving in index order: the kept photon
-            // is the last one whose replacement test passed. Scanning backwards
-            // stops at the first pass; the first photon (n = 1) always passes.
-            for (uint32_t k = end; k-- > begin;)
-                if (reservoirReplaces(seed, iteration, indices[k], k - begin + 1)) {
-                    kept[s] = indices[k];
-                    break;
-                }
-        },
-        1024);
-    return occupied.load();
 }
 
 }  // namespace rl

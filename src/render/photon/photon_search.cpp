@@ -34,16 +34,33 @@ void PhotonSearch::buildGrid(const Vec3* positions, uint32_t count, float radius
         g.indexCount = buildFullHashGrid(g, positions, count, cells_, indices_, scratchSlots_);
         stats_.storedPhotons = g.indexCount;
         stats_.bytes = 4ull * (uint64_t(g.tableSize) + g.indexCount);
+        g.cells = cells_.data();
+        g.indices = indices_.data();
     } else {
-        buildFullHashGrid(g, positions, count, scratchEnds_, scratchIndices_, scratchSlots_);
-        stats_.storedPhotons =
-            selectStochasticPhotons(view_.type == PhotonGridType::StochasticRectified, seed, iteration, scratchEnds_,
-                                    scratchIndices_, cells_, indices_, arrivalKeys_);
-        g.indexCount = g.tableSize;
-        stats_.bytes = 8ull * g.tableSize;  // count + kept photon index per cell
+        // Index order is the arrival order; the same insert as a light pass's (stochastic_grid.h).
+        StochasticGridWriter w = beginStochastic(view_.type, view_.mode, radius, g.tableSize, seed, iteration, 0);
+        for (uint32_t i = 0; i < count; ++i) w.insert(positions[i], i);
+        for (unsigned long long c : stochasticCells_) stats_.storedPhotons += stochasticCount(c) != 0;
     }
-    g.cells = cells_.data();
-    g.indices = indices_.data();
+}
+
+StochasticGridWriter PhotonSearch::beginStochastic(PhotonGridType type, PhotonQueryMode mode, float radius,
+                                                   uint32_t tableSize, uint32_t seed, uint32_t iteration,
+                                                   uint32_t perPath) {
+    view_ = {};
+    view_.type = type;
+    view_.mode = mode;
+    stats_ = {};
+    stochasticCells_.assign(tableSize, 0ull);
+    StochasticGridWriter w =
+        stochasticGridWriter(stochasticCells_.data(), tableSize, radius, type == PhotonGridType::StochasticRectified,
+                             seed, iteration, perPath);
+    view_.grid = stochasticGridView(w, radius, nullptr);
+    if (w.active()) {
+        stats_.cells = tableSize;
+        stats_.bytes = 8ull * tableSize;  // count and kept key per cell
+    }
+    return w;
 }
 
 void PhotonSearch::buildKdTree(const Vec3* positions, uint32_t count, KdTreeBuild kdBuild) {

@@ -55,9 +55,20 @@ RL_HD RL_FORCE_INLINE SurfaceHit computeSurfaceHit(const SceneView& s, const Ray
     return sh;
 }
 
-// Camera ray through a uniformly jittered point of pixel (px, py): the box filter. Uses dimensions 0 and 1.
-RL_HD inline Ray cameraRay(const SceneView& s, Sampler& rng, uint32_t px, uint32_t py) {
-    float fx = float(px) + rng.next(), fy = float(py) + rng.next();
+// Camera ray of pixel (px, py) through a film point sampled from the pixel filter (core/filter.h: filter
+// importance sampling); *weight gets the sample's filter weight f / (pdf * integral f), 1 for box and tent.
+// The unit box jitters uniformly in the pixel, as the thesis's renderers do. Uses dimensions 0 and 1.
+RL_HD inline Ray cameraRay(const SceneView& s, Sampler& rng, uint32_t px, uint32_t py, float* weight = nullptr) {
+    const PixelFilter& filter = s.camera.filter;
+    float fx, fy, wx = 1.f, wy = 1.f;
+    if (filter.isUnitBox()) {
+        fx = float(px) + rng.next(), fy = float(py) + rng.next();
+    } else {
+        const float ux = rng.next(), uy = rng.next();
+        fx = float(px) + 0.5f + filter.sample1(ux, wx);
+        fy = float(py) + 0.5f + filter.sample1(uy, wy);
+    }
+    if (weight) *weight = wx * wy;
     Ray ray;
     ray.origin = s.camera.position;
     ray.dir = s.camera.directionThrough(fx, fy);

@@ -44,11 +44,34 @@ struct EmissionSample {
 };
 
 // --- Light selection ----------------------------------------------------------------------------------
-// One light per sample, uniformly (SmallVCM's rule). Every integrator selects
-// through these two functions, so a better rule changes one place.
+// One light per sample (--light-select): uniformly (SmallVCM's rule, kept for exact comparisons with it)
+// or in proportion to the light's emitted power (Light::powerPmf, scene/distribution.cpp). Every
+// integrator selects through these functions, and the same probability of the same light enters every
+// MIS weight (next-event estimation, emission found by BSDF sampling, light sub-path origins).
+enum class LightSelection : uint32_t { Uniform, Power };
+
+// The uniform rule (the many-light methods, src/vpl, use it alone).
 RL_HD inline float lightSelectionPdf(const SceneView& s) { return s.numLights ? 1.f / float(s.numLights) : 0.f; }
 RL_HD inline uint32_t selectLight(const SceneView& s, float u) {
     return uint32_t(minf(float(s.numLights - 1), floorf(u * float(s.numLights))));
+}
+
+RL_HD inline float lightSelectionPdf(const SceneView& s, LightSelection rule, uint32_t light) {
+    return rule == LightSelection::Power ? s.lights[light].powerPmf : lightSelectionPdf(s);
+}
+// Power: the largest i with powerCdf[i] <= u, by bisection over the light array (u < 1 never reaches
+// a light after the last of non-zero power, whose powerCdf is 2).
+RL_HD inline uint32_t selectLight(const SceneView& s, LightSelection rule, float u) {
+    if (rule == LightSelection::Uniform) return selectLight(s, u);
+    uint32_t lo = 0, hi = s.numLights - 1;
+    while (lo < hi) {
+        uint32_t mid = (lo + hi + 1) >> 1;
+        if (s.lights[mid].powerCdf <= u)
+            lo = mid;
+        else
+            hi = mid - 1;
+    }
+    return lo;
 }
 
 // --- Helpers -------------------------------------------------------------------------------------------

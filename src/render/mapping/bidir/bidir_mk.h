@@ -1,7 +1,8 @@
 // Multi-kernel camera pass of LVC-BPTmk and VCMmk (thesis lines 4146-4149,
-// 4783-4797): camera sub-paths in struct-of-arrays slots (persistent pool,
-// idle slots regenerated from the pixel queue), one launch per kernel per
-// step: extend (finish the previous vertex: BSDF sampling; trace; emission),
+// 4783-4797) on StreamingPTmk (lines 3498-3551): camera sub-paths in two
+// struct-of-arrays pools (threadsIn, threadsOut), the live ones compacted and
+// new pixels regenerated behind them, one launch per kernel per step over the
+// live paths: extend (finish the previous vertex: BSDF sampling; trace; emission),
 // connect (next-event estimation and the connections to the light vertex
 // cache, their shadow rays compacted into a queue), shadow (one lane per
 // shadow ray) and, for VCM, merge. The steps are traceCameraPath's (vcm_camera.h)
@@ -99,7 +100,7 @@ struct MkFrame {
         return makeVertexBsdf(f.scene.materials[s.material], s.kd, s.ns, s.ng, s.wo, TransportMode::Radiance);
     }
     RL_HD Sampler sampler(const CameraPathState& s) const {
-        Sampler rng(cameraKey(f.p), f.iteration, s.pixel);
+        Sampler rng(cameraKey(f.p), f.iteration, s.pixel, 0, f.p.sampler);
         rng.skipTo(s.dimension);
         return rng;
     }
@@ -134,7 +135,7 @@ RL_HD inline CameraPathState generateCameraPath(const MkFrame& m, uint32_t pixel
     const SceneView& s = m.f.scene;
     CameraPathState c;
     c.pixel = pixel;
-    Sampler rng(cameraKey(m.f.p), m.f.iteration, pixel);
+    Sampler rng(cameraKey(m.f.p), m.f.iteration, pixel, 0, m.f.p.sampler);
     c.ray = startCameraPath(s, m.f.p, rng, pixel, c.st);
     c.dimension = rng.dimension;
     return c;
@@ -159,32 +160,33 @@ RL_HD bool extendCameraPath(const MkFrame& m, const Tracer& tracer, CameraPathSt
     return true;
 }
 
-// Kernel extend: idle slots take pixels (one atomic per warp) while `regenerate`; a slot at a vertex first
-// adds its sums (LVC-BPTmk: there is no merge kernel to do it), samples the BSDF, then every slot with a
-// path traces its ray. kMkLive counts the slots left at a vertex.
+// Kernel extend (StreamingPTmk's kernels (a) and (b) folded, lines 3498-3551): lanes [0, liveIn) continue
+// the camera paths compacted into m.slots (threadsIn) by the previous launch: first the sums of the vertex
+// (LVC-BPTmk has no merge kernel to add them), then BSDF sampling; lanes [liveIn, lanes) start the pixels
+// queueHead + (lane - liveIn), regenerated behind the live paths; every lane then traces its ray. Paths at a
+// vertex are compacted into `out` (threadsOut) at base + laneRank, one atomic per warp on kMkLive, so the
+// kernels after it launch over the live paths alone, with at most one partial warp.
 template <class Tracer>
 struct MkExtendKernel {
     MkFrame m;
-    bool regenerate = false;
+    CameraSlots out;
+    uint32_t liveIn = 0, queueHead = 0;
     LaunchRecord* rec = nullptr;
     template <class W>
     RL_HD void run(W& w, const Tracer& tracer) const {
         CameraPathState s[W::kLanes];
-        bool idle[W::kLanes], act[W::kLanes], live[W::kLanes];
+        bool act[W::kLanes], live[W::kLanes];
         LaneTraffic t[W::kLanes];
         for (int l = 0; l < W::kLanes; ++l) {
-            act[l] = live[l] = false;
-            idle[l] = w.valid(l) && m.slots.pixel(w.index(l)) == kNoPath;
-            if (!w.valid(l)) continue;
-            t[l].loaded += idle[l] ? 4u : CameraSlots::kBytes;
-            if (!idle[l]) s[l] = m.slots.load(w.index(l)), act[l] = true;
-        }
-        if (regenerate) {
-            const uint32_t mask = w.ballot(idle);
-            const uint32_t base = w.fetchAdd(m.f.counters + kBidirQueueHead, popCount(mask));
-            for (int l = 0; l < W::kLanes; ++l) {
-                const uint32_t px = base + laneRank(mask, w.bit(l));
-                if (idle[l] && px < m.f.numPaths) s[l] = generateCameraPath(m, px), act[l] = true;
+            act[l] = w.valid(l);
+            live[l] = false;
+            if (!act[l]) continue;
+            const uint32_t i = w.index(l);
+            if (i < liveIn) {
+                s[l] = m.slots.load(i);
+                t[l].loaded += CameraSlots::kBytes;
+            } else {
+                s[l] = generateCameraPath(m, queueHead + (i - liveIn));
             }
         }
         for (int l = 0; l < W::kLanes; ++l) {
@@ -204,12 +206,16 @@ struct MkExtendKernel {
             if (more) more = extendCameraPath(m, tracer, cs, c);
             if (!more) m.finish(cs, c), t[l].stored += 12u;
             live[l] = more;
-            m.slots.store(w.index(l), cs);
-            t[l].stored += CameraSlots::kBytes;
             t[l].rays += uint32_t(c.rays);
             addTotals(m.f, c);
         }
-        w.fetchAdd(m.f.counters + kMkLive, popCount(w.ballot(live)));
+        const uint32_t liveMask = w.ballot(live);
+        const uint32_t base = w.fetchAdd(m.f.counters + kMkLive, popCount(liveMask));
+        for (int l = 0; l < W::kLanes; ++l) {
+            if (!live[l]) continue;
+            out.store(base + laneRank(liveMask, w.bit(l)), s[l]);
+            t[l].stored += CameraSlots::kBytes;
+        }
         w.record(rec, w.ballot(act), t);
     }
 };

@@ -1,11 +1,12 @@
 // The host side of the bidirectional mappings, written once over the back end
 // B (CpuMappingBackend, GpuMappingBackend). Per frame (= one iteration of the
 // reference, bidir/bidir_integrator.cpp): the light pass as one launch of
-// persistent lanes; the appended vertices and splats put into path order and
-// the photon search built on the host (bidir_cache.h); the camera pass as one
-// launch (single kernel, bidir_sk.h) or as a loop of extend / connect /
-// shadow / merge launches (multi-kernel, bidir_mk.h); naive-bpt is one launch
-// doing both passes. The film adds what the reference adds, in its order.
+// persistent lanes (filling a stochastic photon grid as they store vertices);
+// the splats added in path order on the host; the cache put into path order and
+// the full grid built by back-end kernels (bidir_cache.h; the kd-tree on the
+// host); the camera pass as one launch (single kernel, bidir_sk.h) or as a
+// loop of extend / connect / shadow / merge launches (multi-kernel,
+// bidir_mk.h); naive-bpt is one launch doing both passes. The film adds what the reference adds, in its order.
 // On the CPU the host views are the arrays themselves; on a GPU they are
 // downloads and uploads (docs/gpu.md). Queue lengths are read back per launch.
 #pragma once
@@ -68,7 +69,7 @@ class BidirMappingRunner {
         // Each lane keeps one light path's vertices and splats: perPath of each.
         pool_ = lanePool(st.mapping, n_, double(perPath_) * double(sizeof(LightVertex) + sizeof(SplatRecord)),
                          "light-path vertices and splats at --max-depth " + std::to_string(base_.maxDepth),
-                         b_.template residentLanes<PersistentPassKernel<Tracer>>(kDefaultPoolSize));
+                         b_.template residentLanes<CameraPassKernel<Tracer>>(kDefaultPoolSize));
         laneVertices_.allocate(size_t(pool_) * perPath_);
         laneSplats_.allocate(size_t(pool_) * perPath_);
         pathVertices_.allocate(size_t(n_) * 2);
@@ -85,12 +86,16 @@ class BidirMappingRunner {
         records_.zero();
         launches_.assign(kNumKernels, 0);
         if (base_.lvc) prepare();
+        if (base_.useVM && isStochastic(gridType_)) {  // filled by the light pass (photon/stochastic_grid.h)
+            checkPhotonKeys(n_, perPath_);
+            photonCells_.allocate(stochasticTableSize(n_));
+        }
         if (mk_) {
             if (base_.lvcConnections + 1 > kMaxMkShadowRays)
                 throw std::invalid_argument("multi-kernel mappings: at most " + std::to_string(kMaxMkShadowRays - 1) +
                                             " cache connections per vertex");
             const uint32_t e = 1 + base_.lvcConnections;
-            slotWords_.allocate(size_t(pool_) * CameraSlots::kWords);
+            slotWords_.allocate(2 * size_t(pool_) * CameraSlots::kWords);  // threadsIn, threadsOut
             contribWords_.allocate(size_t(pool_) * ContributionSlots::words(e));
             queueWords_.allocate(size_t(pool_) * e * ShadowQueue::kWords);
         }
@@ -115,10 +120,16 @@ class BidirMappingRunner {
             counters_.zero();
             totals_.zero();
             f = frameFor(p, it);
+            if (!photonCells_.empty()) {  // stochastic grid: emptied, then filled as the light lanes store vertices
+                photonCells_.zero();
+                f.photonGrid =
+                    stochasticGridWriter(photonCells_.data(), uint32_t(photonCells_.size()), p.radius,
+                                         gridType_ == PhotonGridType::StochasticRectified, p.seed, it, perPath_);
+            }
             if (naive_)
                 b_.launch(NaiveBptKernel<Tracer>{f, rec(kLight), rec(kCamera)}, pool_, tracer_);
             else
-                b_.launch(PersistentPassKernel<Tracer>{f, true, rec(kLight), rec(kLightRegen)}, pool_, tracer_);
+                b_.launch(LightPassKernel<Tracer>{f, rec(kLight), rec(kLightRegen)}, pool_, tracer_);
             readCounters();
             const uint32_t nv = hc_[kBidirVertexCount], ns = hc_[kBidirSplatCount];
             if (nv <= staged_.size() && ns <= splats_.size()) break;
@@ -166,20 +177,25 @@ class BidirMappingRunner {
         ms.poolSize = pool_;
         ms.frames = frames;
         ms.liveAfterStep = live_;  // multi-kernel: camera slots at a vertex after each extend launch
-        ms.memory = {
-            {"light vertex cache (appended)", staged_.bytes()},
-            {"light vertex cache (path order)", bytesOf(ordered_.cache)},
-            {"lane light vertices (local)", laneVertices_.bytes()},
-            {"lane splats (local)", laneSplats_.bytes()},
-            {"splats", splats_.bytes()},
-            {"per-path counts and offsets", pathVertices_.bytes() + pathSplats_.bytes() + bytesOf(ordered_.pathStart)},
-            {"photon positions", bytesOf(ordered_.positions) + bytesOf(ordered_.arrival)},
-            {"photon grid", grid_.stats().bytes},
-            {"camera path state (SoA)", slotWords_.bytes()},
-            {"connection contributions", contribWords_.bytes()},
-            {"shadow rays", queueWords_.bytes()},
-            {"camera results", results_.bytes()},
-            {"film (double)", uint64_t(n_) * 3 * 8}};
+        // The host build's arrays (kd-tree) and the back-end build's (otherwise, bidir_cache.h).
+        const uint64_t pathOrder = bytesOf(ordered_.cache) + resident_.cache.bytes(),
+                       photons = bytesOf(ordered_.positions) + resident_.positions.bytes(),
+                       starts = bytesOf(ordered_.pathStart) + resident_.pathStart.bytes(),
+                       grid = grid_.stats().bytes + photonCells_.bytes() + resident_.grid.cellEnds.bytes() +
+                              resident_.grid.indices.bytes();
+        ms.memory = {{"light vertex cache (appended)", staged_.bytes()},
+                     {"light vertex cache (path order)", pathOrder},
+                     {"lane light vertices (local)", laneVertices_.bytes()},
+                     {"lane splats (local)", laneSplats_.bytes()},
+                     {"splats", splats_.bytes()},
+                     {"per-path counts and offsets", pathVertices_.bytes() + pathSplats_.bytes() + starts},
+                     {"photon positions", photons},
+                     {"photon grid", grid},
+                     {"camera path state (SoA)", slotWords_.bytes()},
+                     {"connection contributions", contribWords_.bytes()},
+                     {"shadow rays", queueWords_.bytes()},
+                     {"camera results", results_.bytes()},
+                     {"film (double)", uint64_t(n_) * 3 * 8}};
         std::erase_if(ms.memory, [](const auto& m) { return m.second == 0; });
         ms.memoryBytes = 0;
         for (const auto& m : ms.memory) ms.memoryBytes += m.second;
@@ -254,14 +270,29 @@ class BidirMappingRunner {
     void cameraPass(VcmParams& p, BidirFrame& f, BidirIterationStats& is) {
         auto t0 = Clock::now();
         const uint64_t produced = hc_[kBidirVertexCount];
-        const uint32_t* pathVertices = b_.hostView(pathVertices_, size_t(n_) * 2, hPathVertices_);
-        const LightVertex* staged = b_.hostView(staged_, produced, hStaged_);
-        const uint64_t stored = ordered_.build({staged, pathVertices, n_, produced, f.iteration}, capacity_, p,
-                                               {gridType_, queryMode_}, grid_, is);
-        const LightVertex* cache = b_.deviceView(cache_, ordered_.cache.data(), stored);
-        const Vec3* positions = b_.deviceView(positions_, ordered_.positions.data(), stored);
-        const uint32_t* pathStart = b_.deviceView(pathStart_, ordered_.pathStart.data(), ordered_.pathStart.size());
-        if (p.useVM) f.gv = b_.deviceView(grid_);
+        const PhotonSearchChoice choice{gridType_, queryMode_, uint32_t(photonCells_.size())};
+        uint64_t stored = 0;
+        const LightVertex* cache = nullptr;
+        const Vec3* positions = nullptr;
+        const uint32_t* pathStart = nullptr;
+        if (!p.useVM || gridType_ != PhotonGridType::KdTree) {  // kernels where the light pass left its output
+            stored = resident_.build(b_, tracer_, staged_.data(), pathVertices_.data(), n_, produced, capacity_, p,
+                                     choice, is);
+            cache = resident_.cache.data();
+            positions = resident_.positions.data();
+            pathStart = resident_.pathStart.data();
+            if (p.useVM) f.gv = {gridType_, queryMode_, resident_.fullGrid, {}};
+        } else {  // the kd-tree is built on the host (docs/gpu.md)
+            const uint32_t* pathVertices = b_.hostView(pathVertices_, size_t(n_) * 2, hPathVertices_);
+            const LightVertex* staged = b_.hostView(staged_, produced, hStaged_);
+            stored = ordered_.build({staged, pathVertices, n_, produced, f.iteration}, capacity_, p, choice, grid_, is);
+            cache = b_.deviceView(cache_, ordered_.cache.data(), stored);
+            positions = b_.deviceView(positions_, ordered_.positions.data(), stored);
+            pathStart = b_.deviceView(pathStart_, ordered_.pathStart.data(), ordered_.pathStart.size());
+            f.gv = b_.deviceView(grid_);
+        }
+        if (p.useVM && f.photonGrid.active())  // filled by the light pass
+            f.gv = {gridType_, queryMode_, stochasticGridView(f.photonGrid, p.radius, pathStart), {}};
         is.buildSeconds = since(t0);
 
         t0 = Clock::now();
@@ -273,35 +304,42 @@ class BidirMappingRunner {
         if (mk_) {
             multiKernelCameraPass(f);
         } else {
-            b_.launch(PersistentPassKernel<Tracer>{f, false, rec(kCamera), rec(kCameraRegen)}, pool_, tracer_);
+            b_.launch(CameraPassKernel<Tracer>{f, rec(kCamera), rec(kCameraRegen)}, pool_, tracer_);
             ++launches_[kCamera];
             ++launches_[kCameraRegen];
         }
         is.cameraPassSeconds = since(t0);
     }
 
-    // LVC-BPTmk / VCMmk (bidir_mk.h): extend, connect, shadow (, merge), one launch each per step, until the
-    // pixel queue is drained and no slot is left at a vertex; the host reads the queue lengths after each
-    // launch that sets them.
+    // LVC-BPTmk / VCMmk on StreamingPTmk (bidir_mk.h): per step, extend over the live camera paths of
+    // threadsIn and the pixels regenerated behind them, compacting the paths left at a vertex into threadsOut;
+    // then connect, shadow (, merge) over those alone; swap. Until the pixel queue is drained and no path is
+    // live. The host reads the queue lengths after each launch that sets them.
     void multiKernelCameraPass(const BidirFrame& f) {
         const uint32_t e = 1 + f.p.lvcConnections;
-        b_.fillWords(slotWords_.data(), slotWords_.size(), kNoPath);
-        MkFrame m{f, CameraSlots{{slotWords_.data(), pool_}}, ContributionSlots{{contribWords_.data(), pool_}, e},
+        const CameraSlots pools[2] = {CameraSlots{{slotWords_.data(), pool_}},
+                                      CameraSlots{{slotWords_.data() + size_t(pool_) * CameraSlots::kWords, pool_}}};
+        MkFrame m{f, pools[0], ContributionSlots{{contribWords_.data(), pool_}, e},
                   ShadowQueue{{queueWords_.data(), pool_ * e}}};
+        uint32_t in = 0, liveIn = 0, head = 0;  // threadsIn, its live paths, the next pixel
         for (uint32_t step = 0;; ++step) {
+            const uint32_t fresh = std::min(pool_ - liveIn, n_ - head);
+            if (liveIn + fresh == 0) break;
             b_.write(counters_.data() + kMkLive, 0);
             b_.write(counters_.data() + kMkShadowCount, 0);
-            const bool regenerate = hc_[kBidirQueueHead] < n_;
-            b_.launch(MkExtendKernel<Tracer>{m, regenerate, rec(kCamera, step)}, pool_, tracer_);
+            m.slots = pools[in];
+            b_.launch(MkExtendKernel<Tracer>{m, pools[1 - in], liveIn, head, rec(kCamera, step)}, liveIn + fresh,
+                      tracer_);
             ++launches_[kCamera];
+            head += fresh;
             readCounters();
+            liveIn = hc_[kMkLive];
+            in = 1 - in;
+            m.slots = pools[in];
             if (live_.size() <= step) live_.resize(step + 1, 0.0);
-            live_[step] += hc_[kMkLive];
-            if (hc_[kMkLive] == 0) {
-                if (hc_[kBidirQueueHead] >= n_) break;
-                continue;
-            }
-            b_.launch(MkConnectKernel<Tracer>{m, rec(kCameraRegen, step)}, pool_, tracer_);
+            live_[step] += liveIn;
+            if (liveIn == 0) continue;
+            b_.launch(MkConnectKernel<Tracer>{m, rec(kCameraRegen, step)}, liveIn, tracer_);
             ++launches_[kCameraRegen];
             readCounters();
             if (const uint32_t sc = hc_[kMkShadowCount]) {
@@ -309,7 +347,7 @@ class BidirMappingRunner {
                 ++launches_[kShadow];
             }
             if (f.p.useVM) {
-                b_.launch(MkMergeKernel<Tracer>{m, rec(kMerge, step)}, pool_, tracer_);
+                b_.launch(MkMergeKernel<Tracer>{m, rec(kMerge, step)}, liveIn, tracer_);
                 ++launches_[kMerge];
             }
         }
@@ -333,6 +371,7 @@ class BidirMappingRunner {
     Buffer<uint32_t> pathVertices_, pathSplats_, pathStart_;
     Buffer<uint32_t> slotWords_, contribWords_, queueWords_;  // multi-kernel camera pass
     Buffer<Vec3> positions_;
+    Buffer<unsigned long long> photonCells_;  // stochastic grids: count << 32 | kept key per cell
     Buffer<float> results_;
     Buffer<uint32_t> counters_;
     Buffer<unsigned long long> totals_;
@@ -344,7 +383,8 @@ class BidirMappingRunner {
     std::vector<uint32_t> hPathVertices_, hPathSplats_;
     std::vector<float> hResults_;
     std::vector<LaunchRecord> hRecords_;
-    PathOrderedCache ordered_;
+    PathOrderedCache ordered_;   // kd-tree: the host build
+    ResidentCache<B> resident_;  // otherwise: built in back-end memory
     PhotonSearch grid_;
     std::vector<uint64_t> launches_;
     std::vector<double> live_;

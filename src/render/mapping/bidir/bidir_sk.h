@@ -1,10 +1,11 @@
 // Single-kernel mappings of the bidirectional family (thesis 4.4.4, 4.5, 4.6.2):
 // NaiveBPT (two NaivePTsk loops in one kernel of persistent threads, line 4190),
-// LVC-BPTsk / VCMsk and the photon-mapping passes (RegenerationPTsk-style
-// persistent lanes, lines 4146-4149). Each lane runs the reference's per-path
-// kernels (traceLightPath, traceCameraPath), so the estimator is the reference's.
-// The lock-step SIMT counters come from each lane's loop iterations (rays of
-// its sub-path): a warp's inner loop runs until its last lane's path ends.
+// LVC-BPTsk / VCMsk and the photon-mapping passes (RegenerationPTsk's persistent
+// lanes, lines 3681-3715 and 4146-4149). Every kernel is a per-vertex loop: at
+// each iteration of its warp a lane advances its sub-path by one vertex
+// (extendLightSubpath of light_subpath.h, cameraWalkVertex of vcm_camera.h, the
+// reference's own steps with its random numbers), and the lanes active at that
+// iteration are what the SIMT counters record, on both back ends.
 #pragma once
 
 #include "render/bidir/vcm_camera.h"
@@ -42,11 +43,8 @@ struct BidirFrame {
     LightVertexSet lv;
     PhotonSearchView gv;
     float* results = nullptr;  // per pixel rgb
-};
-
-// Per-lane outcome of one sub-path: its loop iterations (>= 1: the lane was busy at least one step).
-struct LaneWork {
-    uint32_t iterations = 0, vertices = 0, splats = 0;
+    // Stochastic grids: filled by the light pass as it stores each vertex (photon_search.h); else inactive.
+    StochasticGridWriter photonGrid;
 };
 
 RL_HD inline void addTotals(const BidirFrame& f, const BidirCounters& c) {
@@ -55,23 +53,46 @@ RL_HD inline void addTotals(const BidirFrame& f, const BidirCounters& c) {
     if (c.dropped) atomicAdd64(f.totals + kTotalDropped, c.dropped);
 }
 
-// Light path `path` traced by lane `lane` into its scratch (vertices and splats in path order).
+// A lane's light sub-path between two iterations of its loop; its vertices and splats go to the lane's
+// scratch (f.laneVertices, f.laneSplats + lane * perPath), in path order.
+struct LightLane {
+    SubpathStep L;
+    uint32_t path = kNoPath, vertices = 0, splats = 0;
+};
+
+// Starts light path `path` in s; false when the light emits nothing (the path ends without a vertex).
+RL_HD inline bool startLightLane(const BidirFrame& f, uint32_t path, LightLane& s) {
+    s.path = path;
+    s.vertices = s.splats = 0;
+    return startLightSubpath(f.scene, f.p, lightKey(f.p), path, f.iteration, s.L);
+}
+
+// One vertex of the lane's light sub-path: traceLightPath's loop body (vcm_light.h); false when it ends.
 template <class Tracer>
-RL_HD LaneWork runLightPath(const BidirFrame& f, const Tracer& tracer, uint32_t lane, uint32_t path, LaneTraffic& t) {
+RL_HD bool stepLightLane(const BidirFrame& f, const Tracer& tracer, uint32_t lane, LightLane& s, LaneTraffic& t) {
     BidirCounters c;
-    LaneWork r;
-    LightVertex* tmp = f.laneVertices + size_t(lane) * f.perPath;
-    SplatRecord* sp = f.laneSplats + size_t(lane) * f.perPath;
+    LightVertex* vertices = f.laneVertices + size_t(lane) * f.perPath;
+    SplatRecord* splats = f.laneSplats + size_t(lane) * f.perPath;
     auto splat = [&](uint32_t pixel, const Vec3& v) {
-        if (r.splats < f.perPath) sp[r.splats++] = SplatRecord{pixel, v};
+        if (s.splats < f.perPath) splats[s.splats++] = SplatRecord{pixel, v};
     };
-    uint32_t n = traceLightPath(f.scene, tracer, f.p, path, f.iteration, tmp, f.perPath, c, splat);
-    r.vertices = n < f.perPath ? n : f.perPath;
-    r.iterations = c.rays > 0 ? uint32_t(c.rays) : 1u;
+    // These mappings map bpt, lvc-bpt and the photon-mapping family, never light tracing alone.
+    const bool keep = f.p.useVM || f.p.useVC;
+    auto* toCamera = f.p.useVC ? &splat : nullptr;
+    LightVertex v;
+    bool isVertex = false;
+    const bool more = extendLightSubpath(f.scene, tracer, f.p, f.iteration, s.L, v, isVertex, c, toCamera);
+    if (isVertex && keep) {
+        if (s.vertices < f.perPath) {
+            f.photonGrid.insert(v.position, s.path * f.perPath + s.vertices);  // key: (path, vertex)
+            vertices[s.vertices++] = v;
+        } else
+            ++c.dropped;
+    }
     t.rays += uint32_t(c.rays);
     t.shadowRays += uint32_t(c.shadowRays);
     addTotals(f, c);
-    return r;
+    return more;
 }
 
 // Offsets of the lanes' n[l] entries in one buffer: CpuWarp takes one atomic for the warp's total and
@@ -88,124 +109,163 @@ RL_HD void appendOffsets(W& w, uint32_t* counter, const uint32_t* n, uint32_t* o
     }
 }
 
-// The largest of the lanes' values (the trip count of a lock-step loop), the same in every lane.
+// Appends the scratch of the lanes whose light path ended (done[l]) at offsets from appendOffsets, and each
+// such path's (count, offset) pairs; withVertices false keeps the vertices in the lane (naive-bpt). Every
+// lane of the warp calls it.
 template <class W>
-RL_HD uint32_t warpMax(W&, const uint32_t* v) {
-    if constexpr (W::kLanes == 1) {
-#if defined(__CUDA_ARCH__)
-        return __reduce_max_sync(0xffffffffu, v[0]);
-#else
-        return v[0];
-#endif
-    } else {
-        uint32_t m = 0;
-        for (int l = 0; l < W::kLanes; ++l) m = v[l] > m ? v[l] : m;
-        return m;
-    }
-}
-
-// Appends the lanes' scratch vertices and splats (lanes with work[l].iterations > 0) at offsets from
-// appendOffsets; counts and offsets per path.
-template <class W>
-RL_HD void appendLightOutput(W& w, const BidirFrame& f, const LaneWork* work, const uint32_t* path, LaneTraffic* t) {
+RL_HD void appendLightOutput(W& w, const BidirFrame& f, const bool* done, const LightLane* s, bool withVertices,
+                             LaneTraffic* t) {
     uint32_t nv[W::kLanes], ns[W::kLanes], vo[W::kLanes], so[W::kLanes];
     for (int l = 0; l < W::kLanes; ++l) {
-        nv[l] = work[l].iterations ? work[l].vertices : 0u;
-        ns[l] = work[l].iterations ? work[l].splats : 0u;
+        nv[l] = done[l] && withVertices ? s[l].vertices : 0u;
+        ns[l] = done[l] ? s[l].splats : 0u;
     }
     appendOffsets(w, f.counters + kBidirVertexCount, nv, vo);
     appendOffsets(w, f.counters + kBidirSplatCount, ns, so);
     for (int l = 0; l < W::kLanes; ++l) {
-        if (!work[l].iterations) continue;
-        const uint32_t lane = w.index(l);
+        if (!done[l]) continue;
+        const size_t scratch = size_t(w.index(l)) * f.perPath;
         for (uint32_t k = 0; k < nv[l]; ++k)
-            if (vo[l] + k < f.vertexCapacity) f.vertices[vo[l] + k] = f.laneVertices[size_t(lane) * f.perPath + k];
+            if (vo[l] + k < f.vertexCapacity) f.vertices[vo[l] + k] = f.laneVertices[scratch + k];
         for (uint32_t k = 0; k < ns[l]; ++k)
-            if (so[l] + k < f.splatCapacity) f.splats[so[l] + k] = f.laneSplats[size_t(lane) * f.perPath + k];
-        f.pathVertices[2 * path[l]] = nv[l];
-        f.pathVertices[2 * path[l] + 1] = vo[l];
-        f.pathSplats[2 * path[l]] = ns[l];
-        f.pathSplats[2 * path[l] + 1] = so[l];
+            if (so[l] + k < f.splatCapacity) f.splats[so[l] + k] = f.laneSplats[scratch + k];
+        const uint32_t path = s[l].path;
+        f.pathVertices[2 * path] = nv[l];
+        f.pathVertices[2 * path + 1] = vo[l];
+        f.pathSplats[2 * path] = ns[l];
+        f.pathSplats[2 * path + 1] = so[l];
         // The vertices, the splats and the path's two (count, offset) pairs.
         t[l].stored += nv[l] * uint32_t(sizeof(LightVertex)) + ns[l] * uint32_t(sizeof(SplatRecord)) +
                        4u * uint32_t(sizeof(uint32_t));
     }
 }
 
-// Camera path of pixel `pixel` against the light vertices `lv`; its colour goes to f.results.
+// One vertex of a lane's camera path against the light vertices `lv`; when the path ends its colour goes to
+// f.results. False when it ends.
 template <class Tracer>
-RL_HD uint32_t runCameraPath(const BidirFrame& f, const Tracer& tracer, const LightVertexSet& lv, uint32_t pixel,
-                             LaneTraffic& t) {
+RL_HD bool stepCameraLane(const BidirFrame& f, const Tracer& tracer, const LightVertexSet& lv, CameraWalk& walk,
+                          LaneTraffic& t) {
     BidirCounters c;
-    const uint32_t width = uint32_t(f.scene.camera.width);
-    Vec3 col = traceCameraPath(f.scene, tracer, f.p, pixel % width, pixel / width, f.iteration, lv, f.gv, c);
-    f.results[3 * size_t(pixel)] = col.x;
-    f.results[3 * size_t(pixel) + 1] = col.y;
-    f.results[3 * size_t(pixel) + 2] = col.z;
+    const bool more = cameraWalkVertex(f.scene, tracer, f.p, f.iteration, lv, f.gv, walk, c);
+    if (!more) {
+        const Vec3 col = cameraWalkColor(walk, c);
+        f.results[3 * size_t(walk.pixel)] = col.x;
+        f.results[3 * size_t(walk.pixel) + 1] = col.y;
+        f.results[3 * size_t(walk.pixel) + 2] = col.z;
+        t.stored += 12u;
+    }
     t.rays += uint32_t(c.rays);
     t.shadowRays += uint32_t(c.shadowRays);
-    t.stored += 12u;
     addTotals(f, c);
-    return c.rays > 0 ? uint32_t(c.rays) : 1u;
+    return more;
 }
 
 RL_HD inline LaunchRecord* stepRecord(LaunchRecord* base, uint32_t step) {
     return base + (step < kMaxSteps ? step : kMaxSteps - 1);
 }
 
-// RegenerationPTsk's schedule (thesis lines 3681-3715) for whole sub-paths: at every loop iteration of the
-// warp its idle lanes take paths from the queue (one atomic), a lane stays busy for its path's iterations.
-// rec[step]: lanes with a path; regen[step]: lanes that took one. Light pass (light = true) or camera pass.
+// RegenerationPTsk's loop (thesis lines 3681-3715) over sub-paths of one kind: at every iteration of the
+// warp its idle lanes take paths from the queue (one atomic for the warp), then every lane with a path
+// advances it by one vertex. rec[step]: the lanes that advanced (measured, iteration by iteration);
+// regen[step]: the lanes that took a path. Pass: State; start(path, state), false when the path ends at its
+// start; step(lane, state, traffic), false when it ends; ended(w, done, states, traffic), called by every
+// lane at every iteration with the lanes whose path ended in it.
+template <class W, class Pass>
+RL_HD void persistentLoop(W& w, const BidirFrame& f, LaunchRecord* rec, LaunchRecord* regen, const Pass& pass) {
+    // A block's tail warp has no lane to take paths with, so it could never see the queue exhausted.
+    if (!warpHasLanes(w)) return;
+    typename Pass::State s[W::kLanes];
+    bool act[W::kLanes];
+    for (int l = 0; l < W::kLanes; ++l) act[l] = false;
+    bool exhausted = false;
+    for (uint32_t step = 0;; ++step) {
+        LaneTraffic t[W::kLanes];
+        bool done[W::kLanes];
+        for (int l = 0; l < W::kLanes; ++l) done[l] = false;
+        if (!exhausted) {
+            bool idle[W::kLanes], got[W::kLanes];
+            for (int l = 0; l < W::kLanes; ++l) idle[l] = w.valid(l) && !act[l];
+            const uint32_t idleMask = w.ballot(idle);
+            const uint32_t base = w.fetchAdd(f.counters + kBidirQueueHead, popCount(idleMask));
+            if (idleMask && base + popCount(idleMask) >= f.numPaths) exhausted = true;
+            for (int l = 0; l < W::kLanes; ++l) {
+                const uint32_t path = base + laneRank(idleMask, w.bit(l));
+                got[l] = idle[l] && path < f.numPaths;
+                if (!got[l]) continue;
+                act[l] = pass.start(path, s[l]);
+                done[l] = !act[l];
+            }
+            LaneTraffic none[W::kLanes];
+            w.record(stepRecord(regen, step), w.ballot(got), none);
+        }
+        const uint32_t activeMask = w.ballot(act);
+        for (int l = 0; l < W::kLanes; ++l)
+            if (act[l] && !pass.step(w.index(l), s[l], t[l])) act[l] = false, done[l] = true;
+        pass.ended(w, done, s, t);
+        if (!activeMask) {
+            if (exhausted) break;
+            continue;
+        }
+        w.record(stepRecord(rec, step), activeMask, t);
+    }
+}
+
+// The light pass of LVC-BPT, VCM and the photon-mapping mappings (LVCache[vertexCount++], line 4117): a
+// finished path's vertices and splats are appended with one atomic per warp; the host orders them by path.
 template <class Tracer>
-struct PersistentPassKernel {
+struct LightPass {
+    using State = LightLane;
+    const BidirFrame& f;
+    const Tracer& tracer;
+    RL_HD bool start(uint32_t path, LightLane& s) const { return startLightLane(f, path, s); }
+    RL_HD bool step(uint32_t lane, LightLane& s, LaneTraffic& t) const { return stepLightLane(f, tracer, lane, s, t); }
+    template <class W>
+    RL_HD void ended(W& w, const bool* done, const LightLane* s, LaneTraffic* t) const {
+        appendLightOutput(w, f, done, s, true, t);
+    }
+};
+
+// The camera pass: camera paths over the pixels, connecting to and merging with f.lv.
+template <class Tracer>
+struct CameraPass {
+    using State = CameraWalk;
+    const BidirFrame& f;
+    const Tracer& tracer;
+    RL_HD bool start(uint32_t pixel, CameraWalk& s) const {
+        s = startCameraWalk(f.scene, f.p, pixel, f.iteration);
+        return true;
+    }
+    RL_HD bool step(uint32_t, CameraWalk& s, LaneTraffic& t) const { return stepCameraLane(f, tracer, f.lv, s, t); }
+    template <class W>
+    RL_HD void ended(W&, const bool*, const CameraWalk*, LaneTraffic*) const {}
+};
+
+template <class Tracer>
+struct LightPassKernel {
     BidirFrame f;
-    bool light = true;
     LaunchRecord* rec = nullptr;
     LaunchRecord* regen = nullptr;
     template <class W>
     RL_HD void run(W& w, const Tracer& tracer) const {
-        uint32_t left[W::kLanes];
-        for (int l = 0; l < W::kLanes; ++l) left[l] = 0;
-        bool exhausted = false;
-        for (uint32_t step = 0;; ++step) {
-            LaneTraffic t[W::kLanes];
-            if (!exhausted) {
-                bool idle[W::kLanes], got[W::kLanes];
-                for (int l = 0; l < W::kLanes; ++l) idle[l] = w.valid(l) && left[l] == 0;
-                const uint32_t idleMask = w.ballot(idle);
-                const uint32_t base = w.fetchAdd(f.counters + kBidirQueueHead, popCount(idleMask));
-                if (idleMask && base + popCount(idleMask) >= f.numPaths) exhausted = true;
-                LaneWork work[W::kLanes];
-                uint32_t path[W::kLanes];
-                for (int l = 0; l < W::kLanes; ++l) {
-                    path[l] = base + laneRank(idleMask, w.bit(l));
-                    got[l] = idle[l] && path[l] < f.numPaths;
-                    if (!got[l]) continue;
-                    if (light) {
-                        work[l] = runLightPath(f, tracer, w.index(l), path[l], t[l]);
-                    } else {
-                        work[l].iterations = runCameraPath(f, tracer, f.lv, path[l], t[l]);
-                    }
-                    left[l] = work[l].iterations;
-                }
-                if (light) appendLightOutput(w, f, work, path, t);
-                LaneTraffic none[W::kLanes];
-                w.record(stepRecord(regen, step), w.ballot(got), none);
-            }
-            bool act[W::kLanes];
-            for (int l = 0; l < W::kLanes; ++l) act[l] = left[l] > 0;
-            const uint32_t activeMask = w.ballot(act);
-            if (!activeMask) break;
-            w.record(stepRecord(rec, step), activeMask, t);
-            for (int l = 0; l < W::kLanes; ++l)
-                if (left[l]) --left[l];
-        }
+        persistentLoop(w, f, rec, regen, LightPass<Tracer>{f, tracer});
     }
 };
 
-// NaiveBPT (line 4190): persistent warps take 32 pixels at a time (one atomic); each lane traces light
-// path i into its scratch, then camera path i connecting to those vertices; the warp's light loop and
-// then its camera loop last until their longest path ends. lightRec / cameraRec[depth]: lanes alive.
+template <class Tracer>
+struct CameraPassKernel {
+    BidirFrame f;
+    LaunchRecord* rec = nullptr;
+    LaunchRecord* regen = nullptr;
+    template <class W>
+    RL_HD void run(W& w, const Tracer& tracer) const {
+        persistentLoop(w, f, rec, regen, CameraPass<Tracer>{f, tracer});
+    }
+};
+
+// NaiveBPT (line 4190): persistent warps take 32 pixels at a time (one atomic); lane l traces light path i
+// into its scratch, one vertex per iteration of the warp's light loop, then camera path i, connecting to
+// those vertices, one vertex per iteration of the camera loop. A lane whose sub-path ended idles until the
+// warp's longest ends (NaivePTsk); lightRec / cameraRec[depth]: the lanes that advanced at that depth.
 template <class Tracer>
 struct NaiveBptKernel {
     BidirFrame f;
@@ -213,40 +273,49 @@ struct NaiveBptKernel {
     LaunchRecord* cameraRec = nullptr;
     template <class W>
     RL_HD void run(W& w, const Tracer& tracer) const {
+        if (!warpHasLanes(w)) return;
         for (;;) {
             bool valid[W::kLanes];
             for (int l = 0; l < W::kLanes; ++l) valid[l] = w.valid(l);
             const uint32_t mask = w.ballot(valid);
             const uint32_t base = w.fetchAdd(f.counters + kBidirQueueHead, popCount(mask));
-            if (!mask || base >= f.numPaths) break;
-            LaneWork work[W::kLanes];
-            uint32_t path[W::kLanes], lightIt[W::kLanes], camIt[W::kLanes];
-            LaneTraffic lt[W::kLanes], ct[W::kLanes];
+            if (base >= f.numPaths) break;
+            LightLane s[W::kLanes];
+            bool has[W::kLanes], act[W::kLanes], done[W::kLanes];
             for (int l = 0; l < W::kLanes; ++l) {
-                path[l] = base + laneRank(mask, w.bit(l));
-                lightIt[l] = camIt[l] = 0;
-                if (!valid[l] || path[l] >= f.numPaths) continue;
-                work[l] = runLightPath(f, tracer, w.index(l), path[l], lt[l]);
-                LightVertexSet own{f.laneVertices + size_t(w.index(l)) * f.perPath, nullptr, nullptr, work[l].vertices};
-                camIt[l] = runCameraPath(f, tracer, own, path[l], ct[l]);
-                lightIt[l] = work[l].iterations;
+                const uint32_t path = base + laneRank(mask, w.bit(l));
+                has[l] = valid[l] && path < f.numPaths;
+                act[l] = has[l] && startLightLane(f, path, s[l]);
+                done[l] = has[l] && !act[l];
             }
-            const uint32_t lightLen = warpMax(w, lightIt), cameraLen = warpMax(w, camIt);
             // Only the splats leave the lane (the film adds them in path order); its vertices stay local.
-            for (int l = 0; l < W::kLanes; ++l) work[l].vertices = 0;
-            appendLightOutput(w, f, work, path, lt);
-            recordLoop(w, lightRec, lightLen, lt, [&](int l) { return lightIt[l]; });
-            recordLoop(w, cameraRec, cameraLen, ct, [&](int l) { return camIt[l]; });
-        }
-    }
-    // The lock-step loop of `len` iterations: at depth d the lanes whose path has more than d iterations.
-    template <class W, class Len>
-    RL_HD static void recordLoop(W& w, LaunchRecord* rec, uint32_t len, LaneTraffic* t, Len&& iterations) {
-        LaneTraffic none[W::kLanes];
-        for (uint32_t d = 0; d < len; ++d) {
-            bool act[W::kLanes];
-            for (int l = 0; l < W::kLanes; ++l) act[l] = iterations(l) > d;
-            w.record(stepRecord(rec, d), w.ballot(act), d == 0 ? t : none);
+            for (uint32_t d = 0;; ++d) {
+                const uint32_t activeMask = w.ballot(act);
+                LaneTraffic t[W::kLanes];
+                for (int l = 0; l < W::kLanes; ++l)
+                    if (act[l] && !stepLightLane(f, tracer, w.index(l), s[l], t[l])) act[l] = false, done[l] = true;
+                appendLightOutput(w, f, done, s, false, t);
+                for (int l = 0; l < W::kLanes; ++l) done[l] = false;
+                if (!activeMask) break;
+                w.record(stepRecord(lightRec, d), activeMask, t);
+            }
+            CameraWalk walk[W::kLanes];
+            for (int l = 0; l < W::kLanes; ++l) {
+                act[l] = has[l];
+                if (has[l]) walk[l] = startCameraWalk(f.scene, f.p, s[l].path, f.iteration);
+            }
+            for (uint32_t d = 0;; ++d) {
+                const uint32_t activeMask = w.ballot(act);
+                if (!activeMask) break;
+                LaneTraffic t[W::kLanes];
+                for (int l = 0; l < W::kLanes; ++l) {
+                    if (!act[l]) continue;
+                    const LightVertexSet own{f.laneVertices + size_t(w.index(l)) * f.perPath, nullptr, nullptr,
+                                             s[l].vertices};
+                    act[l] = stepCameraLane(f, tracer, own, walk[l], t[l]);
+                }
+                w.record(stepRecord(cameraRec, d), activeMask, t);
+            }
         }
     }
 };

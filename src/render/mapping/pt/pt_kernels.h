@@ -33,7 +33,7 @@ RL_HD inline uint64_t firstPathOfPixel(uint64_t firstPath, uint64_t pixels, uint
 
 RL_HD inline Sampler pathSampler(const PtFrame& f, uint32_t path, uint32_t dimension) {
     const uint64_t g = f.firstPath + path;
-    return Sampler(f.params.seed, uint32_t(g / f.numPixels), uint32_t(g % f.numPixels), dimension);
+    return Sampler(f.params.seed, uint32_t(g / f.numPixels), uint32_t(g % f.numPixels), dimension, f.params.sampler);
 }
 
 // Step "Generate": the camera ray of a path.
