@@ -1,5 +1,6 @@
 // `raylab experiment list | NAME`: runs one entry of the experiment catalog into its output folder
 // (docs/experiments.md).
+#include <algorithm>
 #include <cstdio>
 #include <stdexcept>
 
@@ -14,10 +15,15 @@ namespace rl {
 namespace {
 
 void listExperiments() {
-    std::printf("%-12s %-62s %-32s %8s %8s\n", "name", "title", "thesis", "quick", "full");
+    int titleWidth = 5, thesisWidth = 6;  // the columns as wide as their longest entry
+    for (const Experiment& e : experimentCatalog()) {
+        titleWidth = std::max(titleWidth, int(e.title.size()));
+        thesisWidth = std::max(thesisWidth, int(e.thesisRef.size()));
+    }
+    std::printf("%-12s %-*s %-*s %8s %8s\n", "name", titleWidth, "title", thesisWidth, "thesis", "quick", "full");
     for (const Experiment& e : experimentCatalog())
-        std::printf("%-12s %-62s %-32s %6.1f m %6.0f m\n", e.name.c_str(), e.title.c_str(), e.thesisRef.c_str(),
-                    e.quickMinutes, e.fullMinutes);
+        std::printf("%-12s %-*s %-*s %6.1f m %6.0f m\n", e.name.c_str(), titleWidth, e.title.c_str(), thesisWidth,
+                    e.thesisRef.c_str(), e.quickMinutes, e.fullMinutes);
     std::printf("expected minutes on 2 cores: quick (--quick) and full settings\n");
 }
 
