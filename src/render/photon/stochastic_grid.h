@@ -91,6 +91,15 @@ RL_HD inline unsigned long long atomicCompareSwap64(unsigned long long* p, unsig
 #endif
 }
 
+// An atomic (relaxed) read of a cell other writers change: a plain read would be a data race (TSan reports it).
+RL_HD inline unsigned long long atomicLoad64(const unsigned long long* p) {
+#if defined(__CUDA_ARCH__)
+    return *static_cast<const volatile unsigned long long*>(p);  // 64-bit aligned: one load
+#else
+    return __atomic_load_n(p, __ATOMIC_RELAXED);
+#endif
+}
+
 RL_HD inline uint32_t stochasticCount(unsigned long long cell) { return uint32_t(cell >> 32); }
 RL_HD inline uint32_t stochasticKey(unsigned long long cell) { return uint32_t(cell); }
 
@@ -112,7 +121,7 @@ struct StochasticGridWriter {
         if (!cells || !isFiniteVec(x)) return;
         unsigned long long* cell = cells + gridSlot(x, invCellSize, tableSize);
         const uint64_t bits = rectified ? reservoirBits(seed, iteration, key) : 0u;
-        unsigned long long seen = *cell;  // a stale first guess only costs one retry
+        unsigned long long seen = atomicLoad64(cell);  // a stale first guess only costs one retry
         for (;;) {
             const uint32_t n = stochasticCount(seen) + 1, kept = stochasticKey(seen);
             // Original: last writer wins in the order of the lock-step light loop, vertex step after vertex
